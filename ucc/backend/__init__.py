@@ -1,0 +1,1 @@
+"""Backends: binary encoding and object files (and, later, fast VM code generation)."""

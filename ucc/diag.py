@@ -1,0 +1,141 @@
+"""Diagnostics: ``path:line:col: error[CODE]: message``, the source line, a caret, notes.
+
+Every user-facing problem in ucc is a :class:`Diagnostic` with a stable code
+(documented in ``docs/diagnostics.md``).  Stages raise :class:`DiagnosticError` (or
+collect diagnostics in a :class:`Reporter`); the CLI renders them as text or JSON and
+exits 1.  Nothing a user writes may end in a Python traceback.
+"""
+from __future__ import annotations
+
+import difflib
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Iterable
+
+
+@dataclass(frozen=True)
+class Span:
+    """A region of a source file; lines and columns are 1-based, end is exclusive."""
+    file: str
+    line: int
+    col: int
+    end_line: int | None = None
+    end_col: int | None = None
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.col}"
+
+
+@dataclass
+class Diagnostic:
+    severity: str            # "error" | "warning"
+    code: str                # stable, e.g. "E0201"
+    message: str
+    span: Span | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        if self.span is None:
+            d["span"] = None
+        return d
+
+
+class DiagnosticError(Exception):
+    """Raised by a stage that cannot continue; carries one or more diagnostics."""
+
+    def __init__(self, diags: Diagnostic | Iterable[Diagnostic]):
+        self.diagnostics = [diags] if isinstance(diags, Diagnostic) else list(diags)
+        super().__init__("; ".join(d.message for d in self.diagnostics))
+
+
+def error(code: str, message: str, span: Span | None = None, *notes: str) -> DiagnosticError:
+    return DiagnosticError(Diagnostic("error", code, message, span, [n for n in notes if n]))
+
+
+class Reporter:
+    """Collects diagnostics of one run; stages append, the CLI renders."""
+
+    def __init__(self) -> None:
+        self.diagnostics: list[Diagnostic] = []
+
+    def add(self, d: Diagnostic) -> None:
+        self.diagnostics.append(d)
+
+    def error(self, code, message, span=None, *notes) -> None:
+        self.add(Diagnostic("error", code, message, span, [n for n in notes if n]))
+
+    def warning(self, code, message, span=None, *notes) -> None:
+        self.add(Diagnostic("warning", code, message, span, [n for n in notes if n]))
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity == "error"]
+
+    @property
+    def warnings(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity == "warning"]
+
+
+def did_you_mean(name: str, candidates: Iterable[str]) -> str:
+    """A 'did you mean' note for ``name`` among ``candidates``, or ''."""
+    close = difflib.get_close_matches(name, list(candidates), n=3, cutoff=0.6)
+    if not close:
+        return ""
+    return "did you mean " + " or ".join(f"'{c}'" for c in close) + "?"
+
+
+class SourceCache:
+    """Text of source files by path, for rendering the line under a span."""
+
+    def __init__(self) -> None:
+        self._text: dict[str, list[str]] = {}
+
+    def add(self, path: str, text: str) -> None:
+        self._text[path] = text.splitlines()
+
+    def line(self, path: str, lineno: int) -> str | None:
+        lines = self._text.get(path)
+        if lines is None:
+            try:
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    lines = f.read().splitlines()
+            except OSError:
+                lines = []
+            self._text[path] = lines
+        if 1 <= lineno <= len(lines):
+            return lines[lineno - 1]
+        return None
+
+
+SOURCES = SourceCache()
+
+
+def render(d: Diagnostic, sources: SourceCache = SOURCES) -> str:
+    head = f"{d.severity}[{d.code}]: {d.message}"
+    out = [f"{d.span}: {head}" if d.span else head]
+    if d.span is not None:
+        text = sources.line(d.span.file, d.span.line)
+        if text is not None:
+            text = text.expandtabs(1)
+            if len(text) > 200:
+                text = text[:200] + "…"
+            start = max(d.span.col - 1, 0)
+            width = 1
+            if d.span.end_line == d.span.line and d.span.end_col:
+                width = max(d.span.end_col - d.span.col, 1)
+            width = max(1, min(width, max(len(text) - start, 1)))
+            gutter = f"{d.span.line:>5} | "
+            out.append(gutter + text)
+            out.append(" " * (len(gutter) - 2) + "| " + " " * min(start, len(text)) + "^" * width)
+    for n in d.notes:
+        out.append(f"  = note: {n}")
+    return "\n".join(out)
+
+
+def render_all(diags: Iterable[Diagnostic], fmt: str = "text",
+               sources: SourceCache = SOURCES) -> str:
+    diags = list(diags)
+    if fmt == "json":
+        return json.dumps([d.to_dict() for d in diags], indent=2)
+    return "\n".join(render(d, sources) for d in diags)

@@ -1,0 +1,159 @@
+"""Chip profiles: every limit of the chip, as data.
+
+A profile is a TOML file (see ``ucc/profiles/loihi2.toml``).  The checker, encoder, linter
+and VM read limits from a :class:`Profile` only.
+"""
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+PROFILE_DIR = Path(__file__).parent / "profiles"
+
+_PUBLIC = ("cores_per_chip", "neurons_per_core", "state_bits", "payload_bits",
+           "weight_bits", "tag_bits", "trace_bits")
+_ASSUMED_INT = ("word_bits", "opcode_bits", "reg_bits", "registers", "imm_bits",
+                "wide_imm_bits", "shift_bits", "addr_bits", "port_bits", "input_ports",
+                "output_ports", "traces", "program_words", "core_program_words",
+                "core_state_words", "cycle_budget")
+
+
+class ProfileError(Exception):
+    """A profile file that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Profile:
+    name: str
+    description: str
+    cores_per_chip: int
+    neurons_per_core: int
+    state_bits: int
+    payload_bits: int
+    weight_bits: int
+    tag_bits: int
+    trace_bits: int
+    word_bits: int
+    opcode_bits: int
+    reg_bits: int
+    registers: int
+    imm_bits: int
+    wide_imm_bits: int
+    shift_bits: int
+    addr_bits: int
+    port_bits: int
+    input_ports: int
+    output_ports: int
+    traces: int
+    program_words: int
+    core_program_words: int
+    core_state_words: int
+    cycle_budget: int
+    accumulator: str
+    path: str = ""
+
+    # ---- derived ranges (two's complement) ----
+    @staticmethod
+    def srange(bits: int) -> tuple[int, int]:
+        return -(1 << (bits - 1)), (1 << (bits - 1)) - 1
+
+    @staticmethod
+    def urange(bits: int) -> tuple[int, int]:
+        return 0, (1 << bits) - 1
+
+    @property
+    def state_range(self) -> tuple[int, int]:
+        return self.srange(self.state_bits)
+
+    @property
+    def weight_range(self) -> tuple[int, int]:
+        return self.srange(self.weight_bits)
+
+    @property
+    def tag_range(self) -> tuple[int, int]:
+        return self.srange(self.tag_bits)
+
+    @property
+    def trace_range(self) -> tuple[int, int]:
+        return self.srange(self.trace_bits)
+
+    @property
+    def payload_range(self) -> tuple[int, int]:
+        return self.srange(self.payload_bits)
+
+    def public_keys(self) -> tuple[str, ...]:
+        return _PUBLIC
+
+    def assumed_keys(self) -> tuple[str, ...]:
+        return _ASSUMED_INT + ("accumulator",)
+
+
+def _validate(p: Profile, where: str) -> None:
+    def bad(key: str, msg: str) -> ProfileError:
+        return ProfileError(f"{where}: key '{key}': {msg}")
+
+    for k in _PUBLIC + _ASSUMED_INT:
+        v = getattr(p, k)
+        if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
+            raise bad(k, f"expected a positive integer, got {v!r}")
+    if p.accumulator not in ("saturate", "wrap"):
+        raise bad("accumulator", f"expected 'saturate' or 'wrap', got {p.accumulator!r}")
+    if p.state_bits > 32 or p.payload_bits > 32:
+        raise bad("state_bits", "ucc supports state and payload widths up to 32 bits")
+    if p.registers > (1 << p.reg_bits):
+        raise bad("registers", f"{p.registers} registers do not fit a {p.reg_bits}-bit field")
+    if p.input_ports > (1 << p.port_bits) or p.output_ports > (1 << p.port_bits):
+        raise bad("port_bits", "the port counts do not fit the port field")
+    if p.program_words > (1 << p.addr_bits):
+        raise bad("program_words", f"{p.program_words} words are not addressable with "
+                                   f"{p.addr_bits} address bits")
+    if p.imm_bits > p.state_bits or p.wide_imm_bits > p.state_bits:
+        raise bad("imm_bits", "immediates may not be wider than the state")
+
+
+def load_profile(name_or_path: str | Path | None = None) -> Profile:
+    """Load a profile by name (``loihi2``) or by path to a TOML file."""
+    if name_or_path is None:
+        name_or_path = "loihi2"
+    path = Path(name_or_path)
+    if not path.suffix and not path.exists():
+        path = PROFILE_DIR / f"{name_or_path}.toml"
+    where = str(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        known = ", ".join(sorted(x.stem for x in PROFILE_DIR.glob("*.toml")))
+        raise ProfileError(f"{where}: no such chip profile (built in: {known})") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ProfileError(f"{where}: cannot read chip profile: {e}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ProfileError(f"{where}: not a valid TOML chip profile: {e}") from None
+    fields = {f.name for f in dataclasses.fields(Profile)} - {"path"}
+    flat: dict = {"name": data.get("name", path.stem),
+                  "description": data.get("description", "")}
+    for section in ("public", "assumed"):
+        sec = data.get(section, {})
+        if not isinstance(sec, dict):
+            raise ProfileError(f"{where}: [{section}] must be a table")
+        for k, v in sec.items():
+            if k not in fields:
+                raise ProfileError(f"{where}: [{section}] unknown key '{k}'")
+            flat[k] = v
+    missing = sorted(fields - set(flat))
+    if missing:
+        raise ProfileError(f"{where}: missing keys: {', '.join(missing)}")
+    prof = Profile(**flat, path=str(path))
+    _validate(prof, where)
+    return prof
+
+
+DEFAULT = None
+
+
+def default_profile() -> Profile:
+    global DEFAULT
+    if DEFAULT is None:
+        DEFAULT = load_profile("loihi2")
+    return DEFAULT
