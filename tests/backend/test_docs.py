@@ -1,0 +1,15 @@
+"""docs/isa.md is generated from the ISA table and must not be stale."""
+from ucc.docgen import ISA_MD, generate
+from ucc.isa.table import INSTRUCTIONS
+
+
+def test_isa_md_is_current():
+    assert ISA_MD.read_text(encoding="utf-8") == generate(), \
+        "docs/isa.md is stale: run `ucc isa --write`"
+
+
+def test_isa_md_mentions_every_instruction_with_its_encoding():
+    text = generate()
+    for ins in INSTRUCTIONS:
+        assert f"`{ins.syntax()}`" in text
+        assert f"`{ins.opcode:#04x}`[31:26]" in text

@@ -1,0 +1,51 @@
+"""ucc lint: instruction-level warnings over a lowered program or an object.
+
+One check per module; each module has ``CODES`` (stable code -> summary, documented
+in ``docs/diagnostics.md``) and ``check(unit)`` yielding warnings.  Because the checks
+run on instructions, they apply equally to raw and structured code.
+
+A warning is silenced by a comment ``// lint: allow W0401`` (codes separated by
+commas or spaces) on the source line it points at.
+"""
+from __future__ import annotations
+
+import re
+
+from ..diag import SOURCES, Diagnostic
+from ..ir import LoweredProgram
+from ..profile import Profile
+from . import cycles, mixing, overflow, sends, shifts, uninit, unused
+from .unit import Unit, from_object, from_program
+
+CHECKS = (unused, uninit, shifts, overflow, mixing, cycles, sends)
+CODES: dict[str, str] = {c: s for mod in CHECKS for c, s in mod.CODES.items()}
+
+_ALLOW = re.compile(r"lint:\s*allow\s+([W0-9 ,]+)")
+
+
+def _allowed(d: Diagnostic) -> bool:
+    if d.span is None:
+        return False
+    text = SOURCES.line(d.span.file, d.span.line) or ""
+    m = _ALLOW.search(text)
+    return bool(m) and d.code in re.split(r"[ ,]+", m.group(1).strip())
+
+
+def lint_unit(unit: Unit) -> list[Diagnostic]:
+    out: list[Diagnostic] = []
+    for mod in CHECKS:
+        out.extend(d for d in mod.check(unit) if not _allowed(d))
+    out.sort(key=lambda d: ((d.span.file, d.span.line, d.span.col) if d.span else ("", 0, 0),
+                            d.code))
+    return out
+
+
+def lint_program(prog: LoweredProgram, profile: Profile) -> list[Diagnostic]:
+    return lint_unit(from_program(prog, profile))
+
+
+def lint_object(obj, profile: Profile, where: str = "<object>") -> list[Diagnostic]:
+    return lint_unit(from_object(obj, profile, where))
+
+
+__all__ = ["CHECKS", "CODES", "lint_program", "lint_object", "lint_unit", "Unit"]

@@ -1,0 +1,27 @@
+"""W0101-W0103: declared input ports, state registers and parameters never used."""
+from __future__ import annotations
+
+from ..isa.table import READ
+from .unit import Unit
+
+CODES = {
+    "W0101": "input port is never read",
+    "W0102": "state register is never used",
+    "W0103": "parameter is never read",
+}
+
+
+def check(unit: Unit):
+    read_ports = {op.get("pin") for op in unit.ops if op.ins.klass == READ}
+    used_regs = {v for op in unit.ops for k, v in zip(op.ins.operands, op.args)
+                 if k in ("rd", "ra", "rb")}
+    read_regs = {v for op in unit.ops for v in op.reads}
+    for p in unit.inputs:
+        if p.index not in read_ports:
+            yield unit.warning("W0101", f"input port '{p.name}' is never read", p.span,
+                               "remove it, or read it with rdin")
+    for r in unit.registers:
+        if r.kind == "state" and r.index not in used_regs:
+            yield unit.warning("W0102", f"state register '{r.name}' is never used", r.span)
+        elif r.kind == "param" and r.index not in read_regs:
+            yield unit.warning("W0103", f"parameter '{r.name}' is never read", r.span)
