@@ -1,0 +1,118 @@
+"""CLI behaviour: exit codes, diagnostics for bad files and options, no tracebacks."""
+import json
+
+import pytest
+
+from golden import ROOT, run_cli
+from ucc.backend.assemble import assemble
+from ucc.backend.objfile import save
+from ucc.ir import LoweredProgram, MInstr, Port, Register
+from ucc.profile import default_profile
+
+
+@pytest.fixture
+def obj_file(tmp_path):
+    p = default_profile()
+    prog = LoweredProgram("tiny", "tiny.uc", [Register("v", 0, "state", -5, 5, 1)],
+                          [Port("a", 0, "in", *p.payload_range)],
+                          [Port("o", 0, "out", *p.payload_range)],
+                          [MInstr("rdin", [1, 0]), MInstr("bz", [1, 3]),
+                           MInstr("send", [0, 0]), MInstr("end", [])])
+    path = tmp_path / "tiny.ucx"
+    save(assemble(prog, p), path)
+    return path
+
+
+def test_disasm_of_object(obj_file):
+    r = run_cli(["disasm", str(obj_file)])
+    assert r.exit_code == 0, r.output
+    assert "state v: -5..5 = 1" in r.stdout
+    assert "bz     r1, L3" in r.stdout and "L3:" in r.stdout
+
+
+def test_disasm_to_unwritable_path(obj_file, tmp_path):
+    r = run_cli(["disasm", str(obj_file), "-o", str(tmp_path / "no" / "such" / "x.uc")])
+    assert r.exit_code == 1
+    assert "error[E0911]" in r.stderr and "Traceback" not in r.output
+
+
+def test_disasm_to_directory(obj_file, tmp_path):
+    r = run_cli(["disasm", str(obj_file), "-o", str(tmp_path)])
+    assert r.exit_code == 1 and "E0911" in r.stderr
+
+
+@pytest.mark.parametrize("content, code", [
+    ("not json", "E0901"), ('{"format": "elf"}', "E0901"), ("[1, 2]", "E0901"),
+    ('{"format": "ucx/1", "words": ["0xffffffff"], "name": "x", "profile": "loihi2", '
+     '"registers": [], "inputs": [], "outputs": []}', "E0902"),
+])
+def test_bad_objects(tmp_path, content, code):
+    f = tmp_path / "bad.ucx"
+    f.write_text(content)
+    r = run_cli(["disasm", str(f)])
+    assert r.exit_code == 1 and f"error[{code}]" in r.stderr, r.output
+
+
+def test_missing_and_directory_inputs(tmp_path):
+    for argv in (["disasm", str(tmp_path / "none.ucx")], ["disasm", str(tmp_path)],
+                 ["compile", str(tmp_path / "none.uc")], ["compile", str(tmp_path)],
+                 ["lint", str(tmp_path / "none.uc")]):
+        r = run_cli(argv)
+        assert r.exit_code == 1, (argv, r.output)
+        assert "error[E09" in r.stderr or "error[E09" in r.stdout
+        assert "Traceback" not in r.output
+
+
+def test_non_utf8_source(tmp_path):
+    f = tmp_path / "bin.uc"
+    f.write_bytes(b"\xff\xfe\x00")
+    r = run_cli(["compile", str(f)])
+    assert r.exit_code == 1 and "E0910" in r.stderr and "UTF-8" in r.stderr
+
+
+def test_bad_chip(obj_file, tmp_path):
+    r = run_cli(["disasm", str(obj_file), "--chip", "nosuchchip"])
+    assert r.exit_code == 1 and "error[E0912]" in r.stderr
+    bad = tmp_path / "chip.toml"
+    bad.write_text("[public\n")
+    r = run_cli(["isa", "--chip", str(bad)])
+    assert r.exit_code == 1 and "E0912" in r.stderr
+
+
+def test_json_diagnostics(tmp_path):
+    r = run_cli(["disasm", str(tmp_path / "none.ucx"), "--format", "json"])
+    assert r.exit_code == 1
+    recs = json.loads(r.stderr)
+    assert recs[0]["code"] == "E0903" and recs[0]["severity"] == "error"
+
+
+def test_bad_usage_exits_2():
+    assert run_cli(["compile"]).exit_code == 2
+    assert run_cli(["compile", "x.uc", "-f", "elf"]).exit_code == 2
+    assert run_cli(["nosuchcommand"]).exit_code == 2
+
+
+def test_lint_object_file(obj_file):
+    r = run_cli(["lint", str(obj_file)])
+    assert r.exit_code == 0
+    r = run_cli(["lint", "--werror", str(obj_file)])
+    assert r.exit_code == 0 and "0 warnings" in r.stderr
+
+
+def test_isa_check_and_stdout():
+    r = run_cli(["isa", "--check"])
+    assert r.exit_code == 0, r.output
+    r = run_cli(["isa"])
+    assert r.exit_code == 0 and r.stdout.startswith("# ucc ISA reference")
+    assert r.stdout == (ROOT / "docs" / "isa.md").read_text()
+
+
+def test_new_refuses_bad_names_and_overwrites(tmp_path):
+    assert run_cli(["new", "1abc", "-o", str(tmp_path / "a.uc")]).exit_code == 1
+    assert "E0913" in run_cli(["new", "add", "-o", str(tmp_path / "a.uc")]).stderr
+    f = tmp_path / "n.uc"
+    f.write_text("keep")
+    r = run_cli(["new", "n", "-o", str(f)])
+    assert r.exit_code == 1 and "E0914" in r.stderr and f.read_text() == "keep"
+    assert run_cli(["new", "n", "-o", str(f), "--force"]).exit_code == 0
+    assert "neuron n" in f.read_text()
