@@ -1,0 +1,70 @@
+"""Greedy evaluation of a ucc-policy/1 in gymnasium's CartPole-v0 (200-step limit).
+
+Each trial is one episode of ``gymnasium.make("CartPole-v0")`` (so the TimeLimit of
+200 steps is gymnasium's own); the score is the number of steps survived.  The
+environment is seeded once with ``seed`` and its resets then continue the stream;
+ties between the two Q-values are broken by a numpy generator seeded from ``seed``.
+An agent *solves* CartPole-v0 when its mean over 100 trials is >= 195 (the paper's
+criterion).
+"""
+from __future__ import annotations
+
+import warnings
+from bisect import bisect_right
+from dataclasses import dataclass
+
+import numpy as np
+
+from .policy import Policy
+
+SOLVED_MEAN = 195.0
+
+
+@dataclass
+class Evaluation:
+    scores: list[int]
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.scores))
+
+    @property
+    def solved(self) -> bool:
+        return self.mean >= SOLVED_MEAN
+
+    def to_json(self) -> dict:
+        return {"trials": len(self.scores), "mean": self.mean, "solved": self.solved,
+                "min": int(min(self.scores)), "max": int(max(self.scores))}
+
+
+def make_env(env_id: str = "CartPole-v0"):
+    import gymnasium as gym
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # "CartPole-v0 is out of date"
+        return gym.make(env_id)
+
+
+def evaluate(policy: Policy, trials: int = 100, seed: int = 0,
+             env_id: str = "CartPole-v0") -> Evaluation:
+    e_th, e_thd = list(policy.edges[0]), list(policy.edges[1])
+    n2 = len(e_thd) + 1
+    q0, q1 = [float(v) for v in policy.q[0]], [float(v) for v in policy.q[1]]
+    env = make_env(env_id)
+    rng = np.random.default_rng([seed, 0x7E57])
+    scores = []
+    obs, _ = env.reset(seed=seed)
+    for t in range(trials):
+        if t:
+            obs, _ = env.reset()
+        n = 0
+        while True:
+            s = bisect_right(e_th, float(obs[2])) * n2 + bisect_right(e_thd, float(obs[3]))
+            a, b = q0[s], q1[s]
+            act = (0 if a > b else 1) if a != b else int(rng.integers(2))
+            obs, _, term, trunc, _ = env.step(act)
+            n += 1
+            if term or trunc:
+                break
+        scores.append(n)
+    env.close()
+    return Evaluation(scores)

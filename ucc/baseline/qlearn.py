@@ -1,0 +1,278 @@
+"""Tabular Q-learning for CartPole: the paper's "CPU implementation", plus switches
+that add the chip's constraints one at a time.
+
+One weight update per environment step (the paper's budget unit).  The schedule
+follows the chip's loop (T0..T8 of the paper): the environment steps with the action
+chosen last loop; the episode score and epsilon = alpha are updated from the reward;
+the next action is chosen from Q(s_{t+1}, .) *before* Q(s_t, a_t) is written (T2 vs.
+T8); then Q(s_t, a_t) += U with U = alpha * (target - Q(s_t, a_t)) [/ 8].
+
+Training runs gymnasium's own ``CartPoleEnv`` physics without the ``TimeLimit``
+wrapper (``gymnasium.make("CartPole-v0")`` would truncate episodes at 200 steps, but
+the paper stops training when an episode reaches a score of 500, which needs episodes
+longer than 200).  Calling ``CartPoleEnv`` directly also skips the
+``PassiveEnvChecker``/``OrderEnforcing`` wrappers (about 25% of the step cost); the
+physics, the float32 observations and the seeded reset are gymnasium's.
+
+Switches (all off = the float64 CPU baseline):
+
+``div8``            U = alpha * TD_error / 8 (the chip's learning-rate scaling)
+``clamp``           Q clamped to [-127, 126]; if both actions' Q of the state end at
+                    126, the updated one stays 126 and the other becomes 125
+``int_round``       None, "nearest" or "floor": integer Q; alpha in Q12
+                    (round(alpha*4096)), gamma in Q12 (4055); every product is
+                    shifted back with the chosen rounding
+``fixed_cartpole``  train in the integer CartPole of ucc.fixedpoint.cartpole
+``lcg``             the cc65 LCG (23-bit) for exploration, ties and resets instead of
+                    numpy's PCG64 generator
+"""
+from __future__ import annotations
+
+import math
+import time
+from bisect import bisect_right
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ucc.fixedpoint.lcg import LCG, M as LCG_M, seeds_from
+
+from .policy import FEATURES, Policy
+
+# ---------------------------------------------------------------- discretisation
+# 6 pole-angle bins x 12 angular-velocity bins; edges are numpy.digitize edges.
+#
+# theta: six equal bins over the admissible range |theta| <= 0.2095 rad (the failure
+#   threshold); the 5 interior edges are linspace(-0.2095, 0.2095, 7)[1:-1] =
+#   +-0.1397, +-0.0698, 0.  Every bin is reachable and the bin boundary at 0 separates
+#   "leaning left" from "leaning right", which is what the policy must know first.
+# theta_dot: twelve bins, 11 edges linspace(-L, L, 11): ten equal inner bins over
+#   [-L, L] and two open outer bins.  L was chosen from a small sweep (see
+#   docs/baseline.md, "Choice of the bin edges") on seeds disjoint from the measurement.
+THETA_LIMIT = 0.2095
+DEFAULT_THETA_EDGES = [round(v, 6) for v in np.linspace(-THETA_LIMIT, THETA_LIMIT, 7)[1:-1]]
+DEFAULT_THETA_DOT_L = 1.0
+
+
+def theta_dot_edges(L: float) -> list[float]:
+    return [round(float(v), 6) for v in np.linspace(-L, L, 11)]
+
+
+DEFAULT_THETA_DOT_EDGES = theta_dot_edges(DEFAULT_THETA_DOT_L)
+
+
+def state_index(theta: float, theta_dot: float, e_th, e_thd) -> int:
+    """``digitize(theta) * 12 + digitize(theta_dot)`` (bisect_right == numpy.digitize
+    with right=False for increasing edges)."""
+    return bisect_right(e_th, theta) * (len(e_thd) + 1) + bisect_right(e_thd, theta_dot)
+
+
+def rate(score: int) -> float:
+    """epsilon = alpha = max(0.1, min(1, 1 - log10((score + 1) / 25))) (paper Eq. 7)."""
+    return max(0.1, min(1.0, 1.0 - math.log10((score + 1) / 25.0)))
+
+
+Q12 = 4096
+GAMMA_Q12 = round(0.99 * Q12)   # 4055 = 0.989990...
+
+
+@dataclass
+class Config:
+    updates: int = 50_000
+    theta_edges: list[float] = field(default_factory=lambda: list(DEFAULT_THETA_EDGES))
+    theta_dot_edges: list[float] = field(default_factory=lambda: list(DEFAULT_THETA_DOT_EDGES))
+    gamma: float = 0.99
+    reward: int = 8
+    q_init: int = -127
+    early_stop_score: int = 500
+    div8: bool = False
+    clamp: bool = False
+    int_round: str | None = None          # None | "nearest" | "floor"
+    fixed_cartpole: bool = False
+    lcg: bool = False
+
+    def switches(self) -> dict:
+        return {"div8": self.div8, "clamp": self.clamp, "int_round": self.int_round,
+                "fixed_cartpole": self.fixed_cartpole, "lcg": self.lcg}
+
+    def label(self) -> str:
+        on = [k if v is True else f"{k}={v}" for k, v in self.switches().items() if v]
+        return "+".join(on) or "float"
+
+
+@dataclass
+class Result:
+    q: list[list]                 # q[action][state]
+    updates: int                  # weight updates done
+    early_stop: bool              # an episode reached early_stop_score
+    episodes: int
+    best_score: int
+    seconds: float
+    config: Config
+    seed: int
+
+    def policy(self) -> Policy:
+        c = self.config
+        return Policy(edges=[list(c.theta_edges), list(c.theta_dot_edges)],
+                      q=[list(r) for r in self.q],
+                      meta={"platform": "cpu-float64" if not (c.int_round or c.clamp
+                                                              or c.fixed_cartpole or c.lcg
+                                                              or c.div8) else "cpu-emulated",
+                            "trainer": "ucc.baseline.qlearn", "seed": self.seed,
+                            "updates": self.updates, "budget": c.updates,
+                            "early_stop": self.early_stop, "episodes": self.episodes,
+                            "best_score": self.best_score, "switches": c.switches(),
+                            "hyper": {"gamma": c.gamma, "reward": c.reward,
+                                      "q_init": c.q_init,
+                                      "early_stop_score": c.early_stop_score}})
+
+
+# ---------------------------------------------------------------- environments
+class _FloatEnv:
+    """gymnasium's CartPoleEnv (float64 physics, float32 observations), no TimeLimit."""
+
+    def __init__(self, seed: int, reset_lcg: LCG | None):
+        from gymnasium.envs.classic_control.cartpole import CartPoleEnv
+        self.env = CartPoleEnv()
+        self.env.reset(seed=seed)
+        self.reset_lcg = reset_lcg
+
+    def reset(self):
+        obs, _ = self.env.reset()
+        if self.reset_lcg is not None:
+            g = self.reset_lcg
+            self.env.state = np.array([-0.05 + 0.1 * g.random() for _ in range(4)])
+            obs = np.array(self.env.state, dtype=np.float32)
+        return float(obs[2]), float(obs[3])
+
+    def step(self, a):
+        obs, _, term, _, _ = self.env.step(a)
+        return float(obs[2]), float(obs[3]), term
+
+
+class _FixedEnv:
+    """The integer CartPole of ucc.fixedpoint.cartpole; observations are int / 4096."""
+
+    def __init__(self, seed: int, reset_lcg: LCG | None):
+        from ucc.fixedpoint import cartpole as fc
+        self.fc = fc
+        self.rng = np.random.default_rng(seed)
+        self.reset_lcg = reset_lcg
+        self.s = None
+
+    def reset(self):
+        if self.reset_lcg is not None:
+            self.s = self.fc.reset(self.reset_lcg)
+        else:   # numpy's uniform draw, rounded to Q12
+            self.s = tuple(int(round(v * 4096)) for v in self.rng.uniform(-0.05, 0.05, 4))
+        return self.s[2] / 4096.0, self.s[3] / 4096.0
+
+    def step(self, a):
+        self.s, term = self.fc.step(self.s, a)
+        return self.s[2] / 4096.0, self.s[3] / 4096.0, term
+
+
+# ---------------------------------------------------------------- training
+def train(cfg: Config, seed: int) -> Result:
+    t0 = time.perf_counter()
+    ss = np.random.SeedSequence(seed)
+    env_seed, rng_seed = (int(v) for v in ss.generate_state(2, dtype=np.uint32))
+    if cfg.lcg:
+        s_reset, s_explore, s_tie = seeds_from(seed, 3)
+        reset_lcg, ex_lcg, tie_lcg = LCG(s_reset), LCG(s_explore), LCG(s_tie)
+    else:
+        reset_lcg = ex_lcg = tie_lcg = None
+    rng = np.random.default_rng(rng_seed)
+    env = (_FixedEnv if cfg.fixed_cartpole else _FloatEnv)(env_seed, reset_lcg)
+
+    e_th, e_thd = list(cfg.theta_edges), list(cfg.theta_dot_edges)
+    n_states = (len(e_th) + 1) * (len(e_thd) + 1)
+    integer = cfg.int_round is not None
+    if integer and cfg.int_round not in ("nearest", "floor"):
+        raise ValueError(f"int_round must be None, 'nearest' or 'floor', not {cfg.int_round!r}")
+    q0 = [int(cfg.q_init) if integer else float(cfg.q_init)] * n_states
+    Q = [list(q0), list(q0)]
+    R = cfg.reward
+    gamma = cfg.gamma
+    rates = [rate(k) for k in range(cfg.early_stop_score + 2)]
+    alpha_q = [round(r * Q12) for r in rates]
+    u_shift = 12 + (3 if cfg.div8 else 0)
+    nearest = cfg.int_round == "nearest"
+    clamp = cfg.clamp
+
+    def rnd(v, n):
+        return (v + (1 << (n - 1))) >> n if nearest else v >> n
+
+    def uniform():
+        return ex_lcg.next() / LCG_M if ex_lcg is not None else rng.random()
+
+    def coin():
+        return tie_lcg.bit() if tie_lcg is not None else int(rng.random() < 0.5)
+
+    def explore_bit():
+        return ex_lcg.bit() if ex_lcg is not None else int(rng.random() < 0.5)
+
+    def choose(s, eps):
+        if uniform() < eps:
+            return explore_bit()
+        q0_, q1_ = Q[0][s], Q[1][s]
+        if q0_ == q1_:
+            return coin()
+        return 0 if q0_ > q1_ else 1
+
+    th, thd = env.reset()
+    s = state_index(th, thd, e_th, e_thd)
+    score = 0
+    a = choose(s, rates[0])
+    episodes, best = 1, 0
+    early = False
+    done_updates = 0
+    for _ in range(cfg.updates):
+        th, thd, term = env.step(a)
+        if term:
+            r = -R
+            th, thd = env.reset()
+        else:
+            r = R
+            score += 1
+        k = score if score < len(rates) else len(rates) - 1
+        s2 = state_index(th, thd, e_th, e_thd)
+        eps = rates[0] if term else rates[k]
+        a2 = choose(s2, eps)                      # T2: action from Q(s_{t+1}) before T8
+        q_sa = Q[a][s]
+        if integer:
+            if term:
+                target = r
+            else:
+                m = Q[0][s2] if Q[0][s2] >= Q[1][s2] else Q[1][s2]
+                target = r + rnd(GAMMA_Q12 * m, 12)
+            new = q_sa + rnd(alpha_q[k] * (target - q_sa), u_shift)
+        else:
+            if term:
+                target = r
+            else:
+                m = Q[0][s2] if Q[0][s2] >= Q[1][s2] else Q[1][s2]
+                target = r + gamma * m
+            u = rates[k] * (target - q_sa)
+            new = q_sa + (u / 8.0 if cfg.div8 else u)
+        if clamp:
+            new = -127 if new < -127 else 126 if new > 126 else new
+            if new == 126 and Q[1 - a][s] == 126:  # the paper's tie fix at the top
+                Q[1 - a][s] = 125
+        Q[a][s] = new
+        done_updates += 1
+        if score > best:
+            best = score
+        if score >= cfg.early_stop_score:
+            early = True
+            break
+        if term:
+            score = 0
+            episodes += 1
+        s, a = s2, a2
+    return Result(q=Q, updates=done_updates, early_stop=early, episodes=episodes,
+                  best_score=best, seconds=time.perf_counter() - t0, config=cfg, seed=seed)
+
+
+def config_dict(cfg: Config) -> dict:
+    return asdict(cfg)
