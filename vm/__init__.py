@@ -1,0 +1,10 @@
+"""The ucc register-level VM: networks of microcoded neurons, two engines, one semantics.
+
+* :func:`load_network` – net.yaml -> :class:`Network` (docs/network.md)
+* :class:`Simulation` – the host interface (docs/vm.md)
+* engines: ``reference`` (vm.reference, the oracle) and ``batched`` (vm.batched)
+"""
+from .faults import VMFault  # noqa: F401
+from .loader import load_network, loads_network  # noqa: F401
+from .sim import ENGINES, Simulation  # noqa: F401
+from .spec import Network  # noqa: F401

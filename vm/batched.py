@@ -1,0 +1,276 @@
+"""The batched engine: A agents x N neurons of a population in lockstep on int64 arrays.
+
+The same ISA semantics functions as the reference interpreter run here with the
+:class:`ucc.isa.kernels.Array` kernel.  Branches are forward-only, so one walk over the
+word addresses in order executes every lane: while all lanes agree on the pc the walk is
+unmasked (and a uniform branch simply skips ahead); after a divergent branch each
+address runs predicated on ``pc == addr``.  A population whose last run with all-zero
+input changed nothing is skipped while its input stays zero (its program is a function
+of registers and inputs only, so it would do nothing again).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ucc.isa.kernels import Array
+from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
+
+from .faults import fault_from
+from .rng import synapse_bits
+from .state import State
+
+I64 = np.int64
+
+
+class BatchedEngine:
+    name = "batched"
+
+    def __init__(self, state: State, strict: bool = False, trace=None, skip_idle: bool = True):
+        self.st = state
+        self.strict = strict
+        self.skip_idle = skip_idle
+        p = state.net.profile
+        self.m = Array.for_profile(p)
+        self.prof = p
+        plo, phi = p.srange(p.payload_bits)
+        self.plo, self.phi = plo, phi
+        self.writes = {}
+        for name, ps in state.pops.items():
+            w = sorted({op.rd for op in ps.prog.ops if op.klass in (ALU, READ)})
+            self.writes[name] = w
+        self.seeds_u64 = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds],
+                                  dtype=np.uint64)
+        self.skipped = 0
+
+    # ------------------------------------------------------------ one step
+    def step(self) -> None:
+        st = self.st
+        st.begin_step()
+        zero_in = self.deliver()
+        for name, ps in st.pops.items():
+            if self.skip_idle and ps.idle and zero_in[name]:
+                self.skipped += 1
+                continue
+            if self.skip_idle and zero_in[name]:
+                before = ps.regs[self.writes[name]].copy()
+                tr0 = ps.traces.copy()
+                ov0 = int(ps.ovf.sum()) + int(ps.trace_clips.sum())
+                self.run_pop(ps)
+                ps.idle = (not ps.sent.any() and np.array_equal(before, ps.regs[self.writes[name]])
+                           and np.array_equal(tr0, ps.traces)
+                           and ov0 == int(ps.ovf.sum()) + int(ps.trace_clips.sum()))
+            else:
+                ps.idle = False
+                self.run_pop(ps)
+        self.learn()
+        st.step += 1
+
+    def deliver(self) -> dict[str, bool]:
+        st, prof = self.st, self.prof
+        total = {}
+        for name, ps in st.pops.items():
+            if ps.has_pending:
+                total[name] = ps.pending.copy()
+                ps.pending[...] = 0
+                ps.has_pending = False
+            else:
+                total[name] = None
+        for cs in st.conns:
+            c = cs.conn
+            pre = st.pops[c.pre]
+            sent = pre.dsent[c.pre_port]
+            if not sent.any():
+                continue
+            payload = np.where(sent, pre.dout[c.pre_port], 0)          # (A, P)
+            if c.plastic:
+                contrib = np.einsum("aqp,ap->aq", cs.W, payload)
+            else:
+                contrib = (payload.astype(np.float64) @ cs.Wt).astype(I64) if cs.exact_f64 \
+                    else payload @ cs.W.T
+            post = st.pops[c.post]
+            if total[c.post] is None:
+                total[c.post] = np.zeros_like(post.acc)
+            total[c.post][c.post_port] += contrib
+        zero = {}
+        sat = prof.accumulator == "saturate"
+        for name, ps in st.pops.items():
+            t = total[name]
+            if t is None:
+                if not ps.acc_zero:
+                    ps.acc[...] = 0
+                    ps.acc_zero = True
+                zero[name] = True
+                continue
+            r = np.clip(t, self.plo, self.phi) if sat else \
+                ((t - self.plo) & ((1 << prof.payload_bits) - 1)) + self.plo
+            clipped = r != t
+            if clipped.any():
+                ps.acc_clips += clipped.sum(axis=2)
+            ps.acc[...] = r
+            ps.acc_zero = not r.any()
+            zero[name] = ps.acc_zero
+        return zero
+
+    # ------------------------------------------------------------ programs
+    def run_pop(self, ps) -> None:
+        m, prof, st = self.m, self.prof, self.st
+        prog = ps.prog
+        ops = prog.ops
+        L = len(ops)
+        R = ps.regs
+        A, N = R.shape[1], R.shape[2]
+        track = prog.max_cycles > prof.cycle_budget
+        uniform = True          # all lanes at the same pc
+        skip_to = 0             # uniform mode: next address to execute
+        pc = None               # masked mode: (A, N) int64
+        cycles = 0
+        fault_addr = None       # (A, N) first faulting address, or None
+        fault_kind = None       # (A, N) 1 = overflow, 2 = cycles
+        for op in ops:
+            addr = op.addr
+            if uniform:
+                if addr < skip_to:
+                    continue
+                lanes = None
+            else:
+                lanes = pc == addr
+                if not lanes.any():
+                    continue
+                if lanes.all():
+                    uniform, lanes = True, None
+            if track:
+                if uniform:
+                    cycles = cycles + op.cycles
+                    over = cycles > prof.cycle_budget
+                    if np.any(over):
+                        bad = np.broadcast_to(over, (A, N))
+                        fault_addr, fault_kind = self._note(fault_addr, fault_kind, bad, addr, 2)
+                else:
+                    cycles = np.where(lanes, cycles + op.cycles, cycles)
+                    bad = lanes & (cycles > prof.cycle_budget)
+                    if bad.any():
+                        fault_addr, fault_kind = self._note(fault_addr, fault_kind, bad, addr, 2)
+            k = op.klass
+            if k == ALU:
+                v = op.ins.sem(m, R[op.ra], R[op.rb], op.imm)
+                r, ov = m.bound(v, op.ins.policy)
+                if op.ins.policy in ("wrap", "sat"):
+                    if lanes is not None:
+                        ov = ov & lanes
+                    if ov.any():
+                        ps.ovf[op.rd] += ov.sum(axis=1)
+                        if self.strict:
+                            fault_addr, fault_kind = self._note(fault_addr, fault_kind, ov,
+                                                                addr, 1)
+                R[op.rd] = r if lanes is None else np.where(lanes, r, R[op.rd])
+            elif k == BRANCH:
+                c = op.ins.sem(m, R[op.ra], R[op.rb], op.imm)
+                if lanes is None:
+                    if c.all():
+                        skip_to = op.target
+                    elif c.any():
+                        uniform = False
+                        pc = np.where(c, op.target, addr + 1)
+                        if track:
+                            cycles = np.broadcast_to(np.asarray(cycles, dtype=I64), (A, N)).copy()
+                else:
+                    pc = np.where(lanes & c, op.target, np.where(lanes, addr + 1, pc))
+                continue
+            elif k == JUMP:
+                if lanes is None:
+                    skip_to = op.target
+                else:
+                    pc = np.where(lanes, op.target, pc)
+                continue
+            elif k == READ:
+                a = ps.acc[op.port]
+                R[op.rd] = a if lanes is None else np.where(lanes, a, R[op.rd])
+            elif k == SEND:
+                v = np.clip(R[op.ra], self.plo, self.phi)
+                if lanes is None:
+                    ps.out[op.port] = v
+                    ps.sent[op.port] = True
+                else:
+                    ps.out[op.port] = np.where(lanes, v, ps.out[op.port])
+                    ps.sent[op.port] |= lanes
+            elif k == TRACE:
+                lo, hi = prof.trace_range
+                v = np.clip(R[op.ra], lo, hi)
+                cl = v != R[op.ra]
+                if lanes is not None:
+                    cl &= lanes
+                if cl.any():
+                    ps.trace_clips[op.port - 1] += cl.sum(axis=1)
+                t = ps.traces[op.port - 1]
+                ps.traces[op.port - 1] = v if lanes is None else np.where(lanes, v, t)
+            elif k == END:
+                if lanes is None:
+                    break
+                pc = np.where(lanes, L, pc)
+                continue
+            elif k == NOP:
+                pass
+            # fall through to the next address
+            if lanes is not None:
+                pc = np.where(lanes, addr + 1, pc)
+        if fault_addr is not None:
+            hit = np.argwhere(fault_addr < np.iinfo(I64).max)
+            a, n = (int(x) for x in hit[0])          # lowest agent, then lowest neuron
+            kind = "overflow" if fault_kind[a, n] == 1 else "cycles"
+            raise fault_from(kind, ps, n, a, st.step, int(fault_addr[a, n]), prof)
+
+    @staticmethod
+    def _note(fault_addr, fault_kind, bad, addr, kind):
+        big = np.iinfo(I64).max
+        if fault_addr is None:
+            fault_addr = np.full(bad.shape, big, dtype=I64)
+            fault_kind = np.zeros(bad.shape, dtype=np.int8)
+        new = bad & (fault_addr == big)
+        return np.where(new, addr, fault_addr), np.where(new, kind, fault_kind)
+
+    # ------------------------------------------------------------ learning
+    def learn(self) -> None:
+        st, prof = self.st, self.prof
+        step = st.step
+        for cs in st.conns:
+            c = cs.conn
+            if not c.plastic:
+                continue
+            pre, post = st.pops[c.pre], st.pops[c.post]
+            A = st.agents
+            Q, P = c.mask.shape
+            val = {"x0": pre.dsent[c.pre_port].astype(I64)[:, None, :]}
+            for k in range(1, prof.traces + 1):
+                val[f"y{k}"] = post.traces[k - 1][:, :, None]
+            val["t"], val["w"] = cs.T, cs.W
+            ranges = {"t": prof.tag_range, "w": prof.weight_range}
+            for ri, rule in enumerate(c.learning.rules):
+                d = rule.denominator_bits
+                total = np.zeros((A, Q, P), dtype=I64)
+                for term in rule.terms:
+                    prod = int(term.coef * (1 << d))
+                    arr = None
+                    for v in term.vars:
+                        if v[0] == "u":
+                            prod *= 1 if step % (1 << int(v[1:])) == 0 else 0
+                        else:
+                            arr = val[v] if arr is None else arr * val[v]
+                    if prod:
+                        total += prod if arr is None else prod * arr
+                if c.learning.rounding == "stochastic":
+                    u = synapse_bits(self.seeds_u64[:, None, None], np.uint64(c.index),
+                                     np.uint64(ri), np.uint64(step),
+                                     np.arange(Q, dtype=np.uint64)[None, :, None],
+                                     np.arange(P, dtype=np.uint64)[None, None, :], d)
+                    delta = (total + u.astype(I64)) >> d
+                else:
+                    delta = (total + ((1 << d) >> 1)) >> d
+                lo, hi = ranges[rule.target]
+                new = val[rule.target] + delta
+                clipped = ((new < lo) | (new > hi)) & c.mask
+                if clipped.any():
+                    cs.clips += clipped.sum(axis=(1, 2))
+                new = np.where(c.mask, np.clip(new, lo, hi), val[rule.target])
+                val[rule.target] = new
+            cs.T[...] = val["t"]
+            cs.W[...] = val["w"]

@@ -1,0 +1,345 @@
+"""net.yaml -> :class:`vm.spec.Network`, validated; every error names file, key and line.
+
+Schema: docs/network.md.  Programs are ``.uc`` (compiled on load through
+``ucc.frontend.compile_file``) or ``.ucx`` objects, with paths relative to the YAML file.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ucc.backend import objfile
+from ucc.diag import Diagnostic, DiagnosticError, Span, did_you_mean, error
+from ucc.profile import Profile, ProfileError, load_profile
+
+from . import initexpr
+from .program import Program, load_program, resolve_register
+from .rule import parse_rule
+from .spec import (Connection, Gating, Init, Inject, Learning, Network, Population,
+                   resolve_probe)
+from .yamlnode import Y, compose
+
+TOP_KEYS = ("profile", "populations", "connections", "gating", "probes", "inject",
+            "steps", "seed", "agents", "policy", "description")
+POP_KEYS = ("program", "size", "params", "init")
+CONN_KEYS = ("from", "to", "type", "weight", "pre", "post", "learning", "name")
+CONN_TYPES = ("one_to_one", "dense", "explicit", "ring")
+LEARN_KEYS = ("rule", "rounding", "tag")
+
+
+def load_network(path: str | Path, profile: Profile | None = None) -> Network:
+    path = Path(path)
+    file = str(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise error("E1100", f"{file}: no such network file") from None
+    except OSError as e:
+        raise error("E1100", f"{file}: cannot read network file: {e.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise error("E1101", f"{file}: not a YAML network file (not UTF-8 text at byte "
+                             f"{e.start})", Span(file, 1, 1)) from None
+    if "\x00" in text:
+        raise error("E1101", f"{file}: not a YAML network file (binary data)", Span(file, 1, 1))
+    return loads_network(text, file, profile)
+
+
+def loads_network(text: str, file: str = "<net>", profile: Profile | None = None) -> Network:
+    root = compose(text, file)
+    top = root.fields(("populations",), TOP_KEYS, "a network (a mapping with 'populations')")
+    base = Path(file).parent
+    if "profile" in top:
+        name = top["profile"].string("a profile name or path")
+        cand = base / name
+        try:
+            profile = load_profile(cand if cand.suffix and cand.exists() else name)
+        except ProfileError as e:
+            raise top["profile"].err("E1110", str(e)) from None
+    elif profile is None:
+        profile = load_profile("loihi2")
+    net = Network(file=file, profile=profile)
+    cache: dict[str, Program] = {}
+    for name, y in top["populations"].mapping("a mapping of population names").items():
+        net.populations[name] = _population(name, y, net, base, cache)
+    if not net.populations:
+        raise top["populations"].err("E1106", "a network needs at least one population")
+    if "connections" in top:
+        for y in top["connections"].items():
+            net.add(_connection(y, net))
+    if "gating" in top:
+        g = top["gating"].fields(("population", "period"), ())
+        pop = g["population"].string()
+        _pop_or_err(net, pop, g["population"])
+        net.gating = Gating(pop, g["period"].integer(1, None))
+    if "probes" in top:
+        for y in top["probes"].items():
+            key = y.string("a probe 'POP.NAME'")
+            try:
+                net.probes.append(resolve_probe(net, key))
+            except KeyError as e:
+                raise y.err("E1120", e.args[0]) from None
+    if "inject" in top:
+        for y in top["inject"].items():
+            net.injects.append(_inject(y, net))
+    if "steps" in top:
+        net.steps = top["steps"].integer(0, None)
+    if "seed" in top:
+        net.seed = top["seed"].integer(0, (1 << 62))
+    if "agents" in top:
+        net.agents = top["agents"].integer(1, 1 << 24)
+    if "policy" in top:
+        pol = top["policy"].mapping()
+        if "connection" not in pol:
+            raise top["policy"].err("E1106", "missing key 'connection' (the Q-table)")
+        cname = pol["connection"].string()
+        names = [c.name for c in net.connections]
+        if cname not in names:
+            raise pol["connection"].err("E1121", f"no connection named '{cname}'",
+                                        did_you_mean(cname, names))
+        net.policy = top["policy"].value()
+    return net
+
+
+# ---------------------------------------------------------------- populations
+def _program(y: Y, net: Network, base: Path, cache: dict) -> Program:
+    rel = y.string("a program path (.uc or .ucx)")
+    p = (base / rel)
+    key = str(p.resolve()) if p.exists() else str(p)
+    if key in cache:
+        return cache[key]
+    if not p.exists():
+        raise y.err("E1111", f"program '{rel}' not found (looked for {p})")
+    try:
+        if p.suffix == ".uc":
+            try:
+                from ucc.frontend import compile_file
+            except ImportError:
+                raise y.err("E1112", f"cannot compile '{rel}': the .uc front end is not "
+                                     "installed; give a compiled .ucx") from None
+            obj = compile_file(str(p), net.profile)
+        elif p.suffix == ".ucx":
+            obj = objfile.load(p)
+            if obj.profile != net.profile.name:
+                raise y.err("E1113", f"'{rel}' was compiled for profile '{obj.profile}', "
+                                     f"the network uses '{net.profile.name}'")
+        else:
+            raise y.err("E1112", f"program '{rel}' must be a .uc source or a .ucx object")
+        prog = load_program(obj, net.profile, str(p))
+    except DiagnosticError as e:
+        for d in e.diagnostics:
+            d.notes.append(f"while loading {y.path} ({y.span})")
+        raise
+    cache[key] = prog
+    return prog
+
+
+def _population(name: str, y: Y, net: Network, base: Path, cache: dict) -> Population:
+    f = y.fields(("program", "size"), POP_KEYS)
+    prog = _program(f["program"], net, base, cache)
+    size = f["size"].integer(1, net.profile.neurons_per_core * net.profile.cores_per_chip,
+                             "a positive integer")
+    pop = Population(name, prog, size)
+    for section, kinds in (("params", ("param",)), ("init", ("state", "temp", None))):
+        if section not in f:
+            continue
+        for rname, vy in f[section].mapping().items():
+            idx = resolve_register(prog, rname, net.profile)
+            kind = prog.reg_kind.get(rname)
+            if idx is None or (section == "params" and kind != "param") or \
+                    (section == "init" and kind == "param"):
+                cands = [n for n, k in prog.reg_kind.items() if k in kinds]
+                hint = did_you_mean(rname, cands)
+                if idx is not None:
+                    hint = (f"'{rname}' is a {kind} register: set it under "
+                            f"{'params' if kind == 'param' else 'init'}")
+                raise vy.err("E1114", f"program '{prog.name}' has no "
+                                      f"{'parameter' if section == 'params' else 'state'} "
+                                      f"register '{rname}'", hint)
+            pop.init[idx] = _init_value(vy, size, net.profile)
+    return pop
+
+
+def _init_value(y: Y, size: int, profile: Profile) -> Init:
+    lo, hi = profile.state_range
+    if y.is_seq:
+        items = y.items()
+        if len(items) != size:
+            raise y.err("E1115", f"size mismatch: {len(items)} values for a population of "
+                                 f"{size}")
+        return Init("list", [v.integer(lo, hi) for v in items])
+    v = y.value() if y.is_scalar else None
+    if isinstance(v, str):
+        try:
+            code = initexpr.compile_expr(v)
+        except initexpr.InitExprError as e:
+            raise error("E1116", f"{y.path}: {e}", y.string_col(e.col)) from None
+        return Init("expr", code, v)
+    return Init("scalar", y.integer(lo, hi, "an integer, a list or an expression string"))
+
+
+# ---------------------------------------------------------------- connections
+def _pop_or_err(net: Network, name: str, y: Y) -> Population:
+    if name not in net.populations:
+        raise y.err("E1117", f"unknown population '{name}'",
+                    did_you_mean(name, net.populations))
+    return net.populations[name]
+
+
+def _endpoint(y: Y, net: Network, direction: str) -> tuple[Population, int]:
+    s = y.string("'POP.port'")
+    pop_name, dot, port = s.partition(".")
+    pop = _pop_or_err(net, pop_name, y)
+    ports = pop.program.outputs if direction == "out" else pop.program.inputs
+    if not dot:
+        if len(ports) == 1:
+            return pop, next(iter(ports.values()))
+        raise y.err("E1118", f"'{s}': name the {direction}put port as POP.port "
+                             f"({', '.join(ports) or 'the program has none'})")
+    if port not in ports:
+        what = "output" if direction == "out" else "input"
+        raise y.err("E1118", f"program '{pop.program.name}' of population '{pop_name}' has no "
+                             f"{what} port '{port}'",
+                    did_you_mean(port, ports) or f"{what} ports: {', '.join(ports) or 'none'}")
+    return pop, ports[port]
+
+
+def _weight(y: Y, profile: Profile) -> int:
+    lo, hi = profile.weight_range
+    v = y.value() if y.is_scalar else None
+    if isinstance(v, int) and not isinstance(v, bool) and not lo <= v <= hi:
+        raise y.err("E1119", f"weight {v} does not fit the {profile.weight_bits}-bit signed "
+                             f"weights of the {profile.name} profile ([{lo}, {hi}])")
+    return y.integer(lo, hi, "an integer weight")
+
+
+def _weights_list(y: Y, n: int, profile: Profile, what: str) -> list[int]:
+    items = y.items()
+    if len(items) != n:
+        raise y.err("E1115", f"size mismatch: {len(items)} weights, {what} needs {n}")
+    return [_weight(v, profile) for v in items]
+
+
+def _connection(y: Y, net: Network) -> Connection:
+    f = y.fields(("from", "to", "type"), CONN_KEYS, "a connection mapping")
+    pre, pre_port = _endpoint(f["from"], net, "out")
+    post, post_port = _endpoint(f["to"], net, "in")
+    ctype = f["type"].string()
+    if ctype not in CONN_TYPES:
+        raise f["type"].err("E1105", f"unknown connection type '{ctype}'",
+                            did_you_mean(ctype, CONN_TYPES) or
+                            f"types: {', '.join(CONN_TYPES)}")
+    prof = net.profile
+    W = np.zeros((post.size, pre.size), dtype=np.int64)
+    M = np.zeros((post.size, pre.size), dtype=bool)
+    for k in ("pre", "post"):
+        if k in f and ctype != "explicit":
+            raise f[k].err("E1105", f"'{k}' lists belong to type: explicit")
+    wy = f.get("weight")
+    if ctype in ("one_to_one", "ring", "dense", "explicit") and wy is None:
+        raise y.err("E1106", "missing key 'weight'")
+    if ctype == "one_to_one":
+        if pre.size != post.size:
+            raise f["to"].err("E1115", f"size mismatch: one_to_one from '{pre.name}' "
+                                       f"({pre.size}) to '{post.name}' ({post.size})")
+        ws = _weights_list(wy, pre.size, prof, "one_to_one") if wy.is_seq \
+            else [_weight(wy, prof)] * pre.size
+        idx = np.arange(pre.size)
+        W[idx, idx] = ws
+        M[idx, idx] = True
+    elif ctype == "ring":
+        if pre is not post:
+            raise f["to"].err("E1115", "a ring connects a population to itself")
+        w = _weight(wy, prof)
+        idx = np.arange(pre.size)
+        W[(idx + 1) % pre.size, idx] = w
+        M[(idx + 1) % pre.size, idx] = True
+    elif ctype == "dense":
+        if wy.is_seq:
+            rows = wy.items()
+            if len(rows) != post.size:
+                raise wy.err("E1115", f"size mismatch: {len(rows)} rows, the matrix is "
+                                      f"(post, pre) = ({post.size}, {pre.size})")
+            for j, row in enumerate(rows):
+                W[j, :] = _weights_list(row, pre.size, prof, f"row {j} of '{post.name}'")
+        else:
+            W[:, :] = _weight(wy, prof)
+        M[:, :] = True
+    else:  # explicit
+        for k in ("pre", "post"):
+            if k not in f:
+                raise y.err("E1106", f"missing key '{k}' (explicit connections list "
+                                     f"pre and post indices)")
+        pres, posts = f["pre"].items(), f["post"].items()
+        if len(pres) != len(posts):
+            raise f["post"].err("E1115", f"size mismatch: {len(pres)} pre indices, "
+                                         f"{len(posts)} post indices")
+        ws = _weights_list(wy, len(pres), prof, "the index lists") if wy.is_seq \
+            else [_weight(wy, prof)] * len(pres)
+        for py, qy, w in zip(pres, posts, ws):
+            i = py.integer(0, pre.size - 1)
+            j = qy.integer(0, post.size - 1)
+            if M[j, i]:
+                raise qy.err("E1122", f"synapse {i} -> {j} is listed twice")
+            W[j, i] = w
+            M[j, i] = True
+    name = f["name"].string() if "name" in f else f"{pre.name}->{post.name}#{len(net.connections)}"
+    if "name" in f and any(c.name == name for c in net.connections):
+        raise f["name"].err("E1122", f"connection name '{name}' is used twice")
+    conn = Connection(name, pre.name, pre_port, post.name, post_port, W, M)
+    if "learning" in f:
+        conn.learning = _learning(f["learning"], prof)
+    return conn
+
+
+def _learning(y: Y, prof: Profile) -> Learning:
+    f = y.fields(("rule",), LEARN_KEYS)
+    rules = []
+    ry = f["rule"]
+    pieces: list[tuple[Y, str, int]] = []
+    for item in (ry.items() if ry.is_seq else [ry]):
+        text = item.string("a rule string such as 'dw = 2^-1*x0*t'")
+        start = 0
+        for part in text.replace("\n", ";").split(";"):
+            if part.strip():
+                pieces.append((item, part, start))
+            start += len(part) + 1
+    seen = set()
+    for item, part, start in pieces:
+        rule = parse_rule(part, prof, lambda i, item=item, start=start: _rule_span(item, start + i))
+        if rule.target in seen:
+            raise error("E1402", f"{item.path}: two rules for d{rule.target}",
+                        _rule_span(item, start))
+        seen.add(rule.target)
+        rules.append(rule)
+    rules.sort(key=lambda r: 0 if r.target == "t" else 1)       # tag before weight
+    rounding = "nearest"
+    if "rounding" in f:
+        rounding = f["rounding"].string()
+        if rounding not in ("nearest", "stochastic"):
+            raise f["rounding"].err("E1105", f"unknown rounding '{rounding}'",
+                                    did_you_mean(rounding, ("nearest", "stochastic")) or
+                                    "use nearest or stochastic")
+    lo, hi = prof.tag_range
+    tag = f["tag"].integer(lo, hi) if "tag" in f else 0
+    return Learning(rules, rounding, tag)
+
+
+def _rule_span(item: Y, index: int) -> Span:
+    return item.string_col(index)
+
+
+def _inject(y: Y, net: Network) -> Inject:
+    f = y.fields(("step", "to", "value"), ("neurons",))
+    pop, port = _endpoint(f["to"], net, "in")
+    lo, hi = net.profile.state_range
+    neurons = None
+    if "neurons" in f:
+        neurons = [v.integer(0, pop.size - 1) for v in f["neurons"].items()]
+    return Inject(f["step"].integer(0, None), pop.name, port, neurons,
+                  f["value"].integer(lo, hi))
+
+
+__all__ = ["load_network", "loads_network", "Diagnostic"]

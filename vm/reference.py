@@ -1,0 +1,184 @@
+"""The reference interpreter: plain Python, one neuron at a time — the oracle.
+
+It executes the decoded words with the :class:`ucc.isa.kernels.Scalar` kernel and the
+ISA table's semantics functions, delivers spikes with explicit loops, and evaluates
+learning rules with exact fractions.  It is written to be read, not to be fast; the
+batched engine (``vm.batched``) must agree with it bit for bit.
+"""
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+from ucc.isa.kernels import Scalar
+from ucc.isa.table import ALU, BRANCH, END, JUMP, READ, SEND, TRACE
+
+from .faults import fault_from
+from .rng import synapse_bits
+from .state import State
+
+
+class ReferenceEngine:
+    name = "reference"
+
+    def __init__(self, state: State, strict: bool = False, trace=None):
+        self.st = state
+        self.strict = strict
+        self.trace = trace                   # callable(str) or None
+        p = state.net.profile
+        self.m = Scalar.for_profile(p)
+        self.pay = Scalar(p.payload_bits)
+
+    # ------------------------------------------------------------ one step
+    def step(self) -> None:
+        st = self.st
+        st.begin_step()
+        if self.trace:
+            self.trace(f"step {st.step}")
+        self.deliver()
+        for ps in st.pops.values():
+            for a in range(st.agents):
+                for n in range(ps.pop.size):
+                    self.run_neuron(ps, a, n)
+        self.learn()
+        st.step += 1
+
+    def deliver(self) -> None:
+        st, prof = self.st, self.st.net.profile
+        sums = {}
+        for name, ps in st.pops.items():
+            for port in range(ps.acc.shape[0]):
+                for a in range(st.agents):
+                    for n in range(ps.pop.size):
+                        sums[(name, port, a, n)] = int(ps.pending[port, a, n])
+            ps.pending[...] = 0
+            ps.has_pending = False
+        for cs in st.conns:
+            c = cs.conn
+            pre = st.pops[c.pre]
+            for a in range(st.agents):
+                for i in range(pre.pop.size):
+                    if not pre.dsent[c.pre_port, a, i]:
+                        continue
+                    payload = int(pre.dout[c.pre_port, a, i])
+                    for j in range(st.pops[c.post].pop.size):
+                        if c.mask[j, i]:
+                            w = int(cs.W[a, j, i] if c.plastic else cs.W[j, i])
+                            sums[(c.post, c.post_port, a, j)] += w * payload
+        sat = prof.accumulator == "saturate"
+        for (name, port, a, n), v in sums.items():
+            ps = st.pops[name]
+            r, ov = self.pay.bound(v, "sat" if sat else "mod")
+            if ov:
+                ps.acc_clips[port, a] += 1
+            ps.acc[port, a, n] = r
+
+    def run_neuron(self, ps, a: int, n: int) -> None:
+        st, m, prof = self.st, self.m, self.st.net.profile
+        prog = ps.prog
+        R = [int(x) for x in ps.regs[:, a, n]]
+        before = list(R)
+        names = prog.reg_names() if self.trace else None
+        tr = self.trace
+        if tr:
+            tr(f"  {ps.pop.name}[{n}]" + (f" agent {a}" if st.agents > 1 else ""))
+        pc, cycles, L = 0, 0, len(prog.ops)
+        while pc < L:
+            op = prog.ops[pc]
+            cycles += op.cycles
+            if cycles > prof.cycle_budget:
+                raise fault_from("cycles", ps, n, a, st.step, pc, prof)
+            nxt = pc + 1
+            note = ""
+            k = op.klass
+            if k == ALU:
+                v = op.ins.sem(m, R[op.ra], R[op.rb], op.imm)
+                r, ov = m.bound(v, op.ins.policy)
+                R[op.rd] = r
+                if ov:
+                    ps.ovf[op.rd, a] += 1
+                    note = "  (overflow)"
+                    if self.strict:
+                        raise fault_from("overflow", ps, n, a, st.step, pc, prof)
+                if tr:
+                    note = f"  {names.get(op.rd, f'r{op.rd}')} = {r}" + note
+            elif k == BRANCH:
+                taken = op.ins.sem(m, R[op.ra], R[op.rb], op.imm)
+                if taken:
+                    nxt = op.target
+                note = "  taken" if taken else "  not taken"
+            elif k == JUMP:
+                nxt = op.target
+            elif k == READ:
+                R[op.rd] = int(ps.acc[op.port, a, n])
+                if tr:
+                    note = f"  {names.get(op.rd, f'r{op.rd}')} = {R[op.rd]}"
+            elif k == SEND:
+                v, _ = self.pay.bound(R[op.ra], "sat")
+                ps.out[op.port, a, n] = v
+                ps.sent[op.port, a, n] = True
+                note = f"  spike {v} on port {op.port}"
+            elif k == TRACE:
+                lo, hi = prof.trace_range
+                v, clipped = m.clip(R[op.ra], lo, hi)
+                if clipped:
+                    ps.trace_clips[op.port - 1, a] += 1
+                ps.traces[op.port - 1, a, n] = v
+                note = f"  y{op.port} = {v}"
+            elif k == END:
+                if tr:
+                    tr(f"    @{pc:<3} {op.text(names):<24}")
+                break
+            if tr:
+                src = prog.where(pc)
+                tr(f"    @{pc:<3} {op.text(names):<24}{note}    ; {src}")
+            pc = nxt
+        if R != before:
+            for idx, v in enumerate(R):
+                ps.regs[idx, a, n] = v
+
+    # ------------------------------------------------------------ learning
+    def learn(self) -> None:
+        st, prof = self.st, self.st.net.profile
+        step = st.step
+        for cs in st.conns:
+            c = cs.conn
+            if not c.plastic:
+                continue
+            pre, post = st.pops[c.pre], st.pops[c.post]
+            ranges = {"t": prof.tag_range, "w": prof.weight_range}
+            for a in range(st.agents):
+                for j in range(post.pop.size):
+                    for i in range(pre.pop.size):
+                        if not c.mask[j, i]:
+                            continue
+                        val = {"t": int(cs.T[a, j, i]), "w": int(cs.W[a, j, i]),
+                               "x0": 1 if pre.dsent[c.pre_port, a, i] else 0}
+                        for k in range(1, prof.traces + 1):
+                            val[f"y{k}"] = int(post.traces[k - 1, a, j])
+                        for ri, rule in enumerate(c.learning.rules):
+                            total = Fraction(0)
+                            for term in rule.terms:
+                                prod = term.coef
+                                for v in term.vars:
+                                    if v[0] == "u":
+                                        prod *= 1 if step % (1 << int(v[1:])) == 0 else 0
+                                    else:
+                                        prod *= val[v]
+                                total += prod
+                            if c.learning.rounding == "stochastic":
+                                d = rule.denominator_bits
+                                u = synapse_bits(int(st.seeds[a]), c.index, ri, step, j, i, d)
+                                delta = math.floor(total + Fraction(u, 1 << d))
+                            else:
+                                delta = math.floor(total + Fraction(1, 2))
+                            lo, hi = ranges[rule.target]
+                            new = val[rule.target] + delta
+                            if new < lo or new > hi:
+                                cs.clips[a] += 1
+                                new = lo if new < lo else hi
+                            val[rule.target] = new
+                            if self.trace and new != (cs.T if rule.target == "t" else cs.W)[a, j, i]:
+                                self.trace(f"  learn {c.name}[{j},{i}]: {rule.target} = {new}")
+                        cs.T[a, j, i] = val["t"]
+                        cs.W[a, j, i] = val["w"]

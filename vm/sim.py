@@ -1,0 +1,192 @@
+"""The host interface: build a run, poke and read state, step, collect probes.
+
+    net = load_network("programs/ring_relay.yaml")
+    sim = Simulation(net, agents=100, seed=7, engine="batched")
+    sim.set("G", "kick", [1, 0, 0, 0, 0, 0, 0, 0, 0])
+    sim.inject("R", "gate", 5, neurons=[0])
+    sim.run(90)
+    sim.get("R", "value")          # (agents, neurons) int64
+    sim.probe_arrays()["R.value"]  # (steps, agents, neurons)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .batched import BatchedEngine
+from .program import resolve_register
+from .reference import ReferenceEngine
+from .spec import Network, Probe, resolve_probe
+from .state import State
+
+ENGINES = {"reference": ReferenceEngine, "batched": BatchedEngine}
+
+
+class Simulation:
+    def __init__(self, net: Network, agents: int | None = None, seed: int | None = None,
+                 engine: str = "batched", strict: bool = False, trace=None,
+                 probes: list[str] | None = None, skip_idle: bool = True):
+        self.net = net
+        self.agents = agents if agents is not None else net.agents
+        self.seed = seed if seed is not None else net.seed
+        self.state = State(net, self.agents, self.seed)
+        if engine not in ENGINES:
+            raise ValueError(f"unknown engine '{engine}' (reference or batched)")
+        kw = {"skip_idle": skip_idle} if engine == "batched" else {}
+        self.engine = ENGINES[engine](self.state, strict=strict, trace=trace, **kw)
+        self.probes: list[Probe] = list(net.probes)
+        for key in probes or []:
+            if all(p.key != key for p in self.probes):
+                self.probes.append(resolve_probe(net, key))
+        self._records: dict[str, list[np.ndarray]] = {p.key: [] for p in self.probes}
+
+    # ------------------------------------------------------------ running
+    @property
+    def step_count(self) -> int:
+        return self.state.step
+
+    def step(self) -> None:
+        self.engine.step()
+        for p in self.probes:
+            self._records[p.key].append(self._read(p))
+
+    def run(self, steps: int, progress=None) -> None:
+        """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step."""
+        for _ in range(steps):
+            self.step()
+            if progress is not None:
+                progress(1)
+
+    # ------------------------------------------------------------ registers and ports
+    def _pop(self, pop: str):
+        if pop not in self.state.pops:
+            raise KeyError(f"unknown population '{pop}'")
+        return self.state.pops[pop]
+
+    def _reg(self, pop: str, name: str) -> int:
+        ps = self._pop(pop)
+        r = resolve_register(ps.prog, name, self.net.profile)
+        if r is None:
+            raise KeyError(f"population '{pop}' has no register '{name}'")
+        return r
+
+    def get(self, pop: str, name: str) -> np.ndarray:
+        """A register, or an output port (this step's payloads, 0 where none was sent),
+        or an input port (this step's accumulator): (agents, neurons) int64."""
+        return self._read(resolve_probe(self.net, f"{pop}.{name}")).copy()
+
+    def _read(self, p: Probe) -> np.ndarray:
+        ps = self.state.pops[p.pop]
+        if p.kind == "reg":
+            return ps.regs[p.index].copy()
+        if p.kind == "out":
+            return np.where(ps.sent[p.index], ps.out[p.index], 0)
+        return ps.acc[p.index].copy()
+
+    def sent(self, pop: str, port: str) -> np.ndarray:
+        """Which neurons sent on ``port`` this step: (agents, neurons) bool."""
+        ps = self._pop(pop)
+        return ps.sent[ps.prog.outputs[port]].copy()
+
+    def set(self, pop: str, name: str, values) -> None:
+        """Set a register for all agents and neurons (values broadcast to (A, N))."""
+        ps = self._pop(pop)
+        r = self._reg(pop, name)
+        lo, hi = self.net.profile.state_range
+        v = np.broadcast_to(np.asarray(values, dtype=np.int64), ps.regs[r].shape)
+        if (v < lo).any() or (v > hi).any():
+            raise ValueError(f"value outside the register range [{lo}, {hi}]")
+        ps.regs[r] = v
+        ps.idle = False
+
+    def traces(self, pop: str) -> np.ndarray:
+        """Post-synaptic traces y1..yT: (T, agents, neurons)."""
+        return self._pop(pop).traces.copy()
+
+    def inject(self, pop: str, port: str, values, neurons=None) -> None:
+        """Add ``values`` to input port ``port`` of the next step's accumulators."""
+        ps = self._pop(pop)
+        if port not in ps.prog.inputs:
+            raise KeyError(f"population '{pop}' has no input port '{port}'")
+        k = ps.prog.inputs[port]
+        v = np.asarray(values, dtype=np.int64)
+        if neurons is None:
+            ps.pending[k] += v
+        else:
+            ps.pending[k][:, neurons] += v
+        ps.has_pending = True
+
+    # ------------------------------------------------------------ synapses
+    def weights(self, conn: str) -> np.ndarray:
+        """(agents, post, pre) weights of a connection (static ones broadcast)."""
+        cs = self._conn(conn)
+        if cs.conn.plastic:
+            return cs.W.copy()
+        return np.broadcast_to(cs.W, (self.agents,) + cs.W.shape).copy()
+
+    def tags(self, conn: str) -> np.ndarray:
+        cs = self._conn(conn)
+        if cs.T is None:
+            raise KeyError(f"connection '{conn}' is not plastic")
+        return cs.T.copy()
+
+    def set_weights(self, conn: str, values) -> None:
+        cs = self._conn(conn)
+        lo, hi = self.net.profile.weight_range
+        v = np.asarray(values, dtype=np.int64)
+        if (v < lo).any() or (v > hi).any():
+            raise ValueError(f"weight outside [{lo}, {hi}]")
+        if cs.conn.plastic:
+            cs.W[...] = np.where(cs.mask, np.broadcast_to(v, cs.W.shape), 0)
+        else:
+            cs.W[...] = np.where(cs.mask, v, 0)
+            cs.refresh(self.net)
+
+    def _conn(self, name: str):
+        for cs in self.state.conns:
+            if cs.conn.name == name:
+                return cs
+        raise KeyError(f"unknown connection '{name}'")
+
+    # ------------------------------------------------------------ results
+    def probe_arrays(self) -> dict[str, np.ndarray]:
+        """Probe records: key -> (steps, agents, neurons) int64."""
+        out = {}
+        for p in self.probes:
+            rec = self._records[p.key]
+            size = self.net.populations[p.pop].size
+            out[p.key] = np.stack(rec) if rec else np.zeros((0, self.agents, size), np.int64)
+        return out
+
+    def overflows(self) -> dict[str, np.ndarray]:
+        """Overflow events per register (and accumulator / trace clips), per agent:
+        'POP.REG' -> (agents,) counts; only entries that ever counted."""
+        out = {}
+        for name, ps in self.state.pops.items():
+            names = ps.prog.reg_names()
+            for r in range(ps.ovf.shape[0]):
+                if ps.ovf[r].any():
+                    out[f"{name}.{names.get(r, f'r{r}')}"] = ps.ovf[r].copy()
+            inv = {v: k for k, v in ps.prog.inputs.items()}
+            for k in range(ps.acc_clips.shape[0]):
+                if ps.acc_clips[k].any():
+                    out[f"{name}.{inv.get(k, k)}(accumulator)"] = ps.acc_clips[k].copy()
+            for k in range(ps.trace_clips.shape[0]):
+                if ps.trace_clips[k].any():
+                    out[f"{name}.y{k + 1}(trace)"] = ps.trace_clips[k].copy()
+        for cs in self.state.conns:
+            if cs.clips.any():
+                out[f"{cs.conn.name}(learning)"] = cs.clips.copy()
+        return out
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Every piece of state, for differential tests."""
+        snap = {}
+        for name, ps in self.state.pops.items():
+            for f in ("regs", "acc", "out", "sent", "traces", "ovf", "acc_clips", "trace_clips"):
+                snap[f"{name}.{f}"] = getattr(ps, f).copy()
+        for cs in self.state.conns:
+            snap[f"{cs.conn.name}.W"] = np.asarray(cs.W).copy()
+            if cs.T is not None:
+                snap[f"{cs.conn.name}.T"] = cs.T.copy()
+            snap[f"{cs.conn.name}.clips"] = cs.clips.copy()
+        return snap

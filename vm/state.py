@@ -1,0 +1,102 @@
+"""Run-time state: arrays per population and per connection, never one object per neuron.
+
+Shapes (A = agents, N = population size): registers ``regs`` (R, A, N); input
+accumulators ``acc`` (P_in, A, N); the spikes emitted this step ``out``/``sent``
+(P_out, A, N) and the ones being delivered this step ``dout``/``dsent``; traces
+``traces`` (T, A, N) for y1..yT; overflow counters ``ovf`` (R, A).  Static connections
+keep one (post, pre) matrix; plastic ones keep weights and tags per agent (A, post, pre).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import initexpr
+from .spec import Network, Population
+
+I64 = np.int64
+
+
+class PopState:
+    def __init__(self, pop: Population, agents: int, net: Network, seeds: np.ndarray):
+        p = net.profile
+        prog = pop.program
+        A, N = agents, pop.size
+        self.pop = pop
+        self.prog = prog
+        self.regs = np.zeros((p.registers, A, N), dtype=I64)
+        for idx, v in prog.init.items():
+            self.regs[idx] = v
+        for idx, init in pop.init.items():
+            if init.kind == "scalar":
+                self.regs[idx] = init.value
+            elif init.kind == "list":
+                self.regs[idx] = np.asarray(init.value, dtype=I64)[None, :]
+            else:
+                self.regs[idx] = initexpr.evaluate(init.value, seeds, N, p.state_bits)
+        pin, pout = max(p.input_ports, 1), max(p.output_ports, 1)
+        self.acc = np.zeros((pin, A, N), dtype=I64)
+        self.pending = np.zeros((pin, A, N), dtype=I64)      # injected for the next step
+        self.has_pending = False
+        self.out = np.zeros((pout, A, N), dtype=I64)
+        self.sent = np.zeros((pout, A, N), dtype=bool)
+        self.dout = np.zeros((pout, A, N), dtype=I64)
+        self.dsent = np.zeros((pout, A, N), dtype=bool)
+        self.traces = np.zeros((max(p.traces, 1), A, N), dtype=I64)
+        self.ovf = np.zeros((p.registers, A), dtype=I64)
+        self.acc_clips = np.zeros((pin, A), dtype=I64)
+        self.trace_clips = np.zeros((max(p.traces, 1), A), dtype=I64)
+        self.acc_zero = True
+        self.idle = False            # batched engine: last run with zero input changed nothing
+
+
+class ConnState:
+    def __init__(self, conn, agents: int, net: Network):
+        self.conn = conn
+        self.mask = conn.mask
+        if conn.plastic:
+            self.W = np.broadcast_to(conn.weights, (agents,) + conn.weights.shape).copy()
+            self.T = np.where(conn.mask, conn.learning.tag_init, 0).astype(I64)
+            self.T = np.broadcast_to(self.T, self.W.shape).copy()
+        else:
+            self.W = conn.weights.copy()
+            self.T = None
+        self.refresh(net)
+        self.clips = np.zeros(agents, dtype=I64)
+
+    def refresh(self, net: Network) -> None:
+        """Recompute derived views after a static weight matrix changed."""
+        p = net.profile
+        pre = self.conn.weights.shape[1]
+        bound = pre * (1 << (p.weight_bits - 1)) * (1 << (p.payload_bits - 1))
+        self.exact_f64 = not self.conn.plastic and bound < (1 << 53)
+        if not self.conn.plastic:
+            self.Wt = np.ascontiguousarray(self.W.T.astype(np.float64))
+
+
+class State:
+    def __init__(self, net: Network, agents: int, seed: int):
+        self.net = net
+        self.agents = agents
+        self.seed = seed
+        self.seeds = np.array([seed + k for k in range(agents)], dtype=object)
+        self.step = 0
+        self.pops = {name: PopState(pop, agents, net, self.seeds)
+                     for name, pop in net.populations.items()}
+        self.conns = [ConnState(c, agents, net) for c in net.connections]
+
+    def begin_step(self) -> None:
+        """Spikes emitted last step become the ones delivered now; injections from the
+        network file for this step are queued."""
+        for ps in self.pops.values():
+            ps.dout, ps.out = ps.out, ps.dout
+            ps.dsent, ps.sent = ps.sent, ps.dsent
+            ps.out[...] = 0
+            ps.sent[...] = False
+        for inj in self.net.injects:
+            if inj.step == self.step:
+                ps = self.pops[inj.pop]
+                if inj.neurons is None:
+                    ps.pending[inj.port] += inj.value
+                else:
+                    ps.pending[inj.port][:, inj.neurons] += inj.value
+                ps.has_pending = True

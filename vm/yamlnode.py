@@ -1,0 +1,168 @@
+"""YAML with positions: every value knows its file, key path and line.
+
+The network loader walks ``yaml.compose`` nodes through :class:`Y`, so that every error
+can name the file, the key path (``connections[2].weight``) and the line and column of
+the offending value, and unknown keys get a "did you mean" note.
+"""
+from __future__ import annotations
+
+import yaml
+
+from ucc.diag import DiagnosticError, Span, did_you_mean, error
+
+_MAP, _SEQ = yaml.MappingNode, yaml.SequenceNode
+
+
+def _construct(node):
+    loader = yaml.SafeLoader("")
+    try:
+        return loader.construct_object(node, deep=True)
+    finally:
+        loader.dispose()
+
+
+class Y:
+    """A YAML node plus its file and key path."""
+
+    def __init__(self, node, file: str, path: str = ""):
+        self.node = node
+        self.file = file
+        self.path = path
+
+    # ------------------------------------------------------------ position / errors
+    @property
+    def span(self) -> Span:
+        m = self.node.start_mark
+        e = self.node.end_mark
+        end_col = e.column + 1 if e.line == m.line else None
+        return Span(self.file, m.line + 1, m.column + 1, e.line + 1, end_col)
+
+    def err(self, code: str, message: str, *notes: str, span: Span | None = None
+            ) -> DiagnosticError:
+        where = f"{self.path}: " if self.path else ""
+        return error(code, where + message, span or self.span, *notes)
+
+    # ------------------------------------------------------------ kinds
+    @property
+    def is_map(self) -> bool:
+        return isinstance(self.node, _MAP)
+
+    @property
+    def is_seq(self) -> bool:
+        return isinstance(self.node, _SEQ)
+
+    @property
+    def is_scalar(self) -> bool:
+        return isinstance(self.node, yaml.ScalarNode)
+
+    def value(self):
+        try:
+            return _construct(self.node)
+        except yaml.YAMLError as e:
+            raise self.err("E1102", f"bad value ({e})") from None
+
+    # ------------------------------------------------------------ mappings
+    def mapping(self, what: str = "a mapping") -> dict[str, "Y"]:
+        if not self.is_map:
+            raise self.err("E1103", f"expected {what}, got {self.describe()}")
+        out: dict[str, Y] = {}
+        for k, v in self.node.value:
+            if not isinstance(k, yaml.ScalarNode):
+                raise Y(k, self.file, self.path).err("E1103", "keys must be plain names")
+            name = str(k.value)
+            sub = f"{self.path}.{name}" if self.path else name
+            if name in out:
+                raise Y(k, self.file, sub).err("E1104", f"key '{name}' appears twice")
+            out[name] = Y(v, self.file, sub)
+            out[name].key_node = k
+        return out
+
+    def fields(self, required: tuple[str, ...], optional: tuple[str, ...],
+               what: str = "a mapping") -> dict[str, "Y"]:
+        """The mapping, checked: unknown keys get 'did you mean', missing ones an error."""
+        m = self.mapping(what)
+        allowed = required + optional
+        for name, y in m.items():
+            if name not in allowed:
+                kspan = Y(y.key_node, self.file, y.path).span
+                raise y.err("E1105", f"unknown key '{name}'",
+                            did_you_mean(name, allowed) or
+                            f"allowed keys: {', '.join(allowed)}", span=kspan)
+        for name in required:
+            if name not in m:
+                raise self.err("E1106", f"missing key '{name}'")
+        return m
+
+    def items(self) -> list["Y"]:
+        if not self.is_seq:
+            raise self.err("E1103", f"expected a list, got {self.describe()}")
+        return [Y(n, self.file, f"{self.path}[{i}]") for i, n in enumerate(self.node.value)]
+
+    # ------------------------------------------------------------ scalars
+    def describe(self) -> str:
+        if self.is_map:
+            return "a mapping"
+        if self.is_seq:
+            return "a list"
+        v = self.value()
+        return "nothing" if v is None else f"{type(v).__name__} {v!r}"
+
+    def integer(self, lo: int | None = None, hi: int | None = None, what: str = "an integer"
+                ) -> int:
+        v = self.value() if self.is_scalar else None
+        if not isinstance(v, int) or isinstance(v, bool):
+            raise self.err("E1103", f"expected {what}, got {self.describe()}")
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            rng = f"[{lo}, {hi}]" if hi is not None else f">= {lo}"
+            raise self.err("E1107", f"{v} is outside {rng}")
+        return v
+
+    def string(self, what: str = "a string") -> str:
+        v = self.value() if self.is_scalar else None
+        if not isinstance(v, str):
+            raise self.err("E1103", f"expected {what}, got {self.describe()}")
+        return v
+
+    def boolean(self) -> bool:
+        v = self.value() if self.is_scalar else None
+        if not isinstance(v, bool):
+            raise self.err("E1103", f"expected true or false, got {self.describe()}")
+        return v
+
+    def string_col(self, index: int) -> Span:
+        """The position of character ``index`` of a single-line scalar string."""
+        m = self.node.start_mark
+        style = getattr(self.node, "style", None)
+        if style in ("|", ">"):
+            # block scalar: text starts on the next line, indented
+            raw = self.node.value
+            line_no = raw.count("\n", 0, index)
+            start = raw.rfind("\n", 0, index) + 1
+            indent = m.column + 2
+            try:
+                src = m.buffer.splitlines()[m.line + 1 + line_no] if m.buffer else ""
+                indent = len(src) - len(src.lstrip(" "))
+            except IndexError:
+                pass
+            return Span(self.file, m.line + 2 + line_no, indent + 1 + index - start)
+        off = 1 if style in ("'", '"') else 0
+        return Span(self.file, m.line + 1, m.column + 1 + off + index)
+
+
+def compose(text: str, file: str) -> Y:
+    """Parse YAML text into a :class:`Y`; malformed YAML becomes a positioned diagnostic."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        span = Span(file, mark.line + 1, mark.column + 1) if mark else None
+        msg = " ".join(x for x in (e.context, e.problem) if x) or str(e)
+        raise error("E1101", f"malformed YAML: {msg}", span) from None
+    except yaml.YAMLError as e:
+        raise error("E1101", f"{file}: malformed YAML: {e}") from None
+    if node is None:
+        raise error("E1101", f"{file}: empty network file", Span(file, 1, 1))
+    return Y(node, file)
+
+
+__all__ = ["Y", "compose", "DiagnosticError"]
