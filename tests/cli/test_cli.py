@@ -116,3 +116,27 @@ def test_new_refuses_bad_names_and_overwrites(tmp_path):
     assert r.exit_code == 1 and "E0914" in r.stderr and f.read_text() == "keep"
     assert run_cli(["new", "n", "-o", str(f), "--force"]).exit_code == 0
     assert "neuron n" in f.read_text()
+
+
+def test_lazy_commands_register_and_missing_modules_are_skipped(monkeypatch):
+    import sys
+    import types
+
+    import click
+
+    from ucc import cli
+
+    mod = types.ModuleType("fake_ucc_ext")
+
+    @click.command()
+    def hello():
+        """Say hello."""
+        click.echo("hello")
+    mod.hello = hello
+    monkeypatch.setitem(sys.modules, "fake_ucc_ext", mod)
+    monkeypatch.setitem(cli.LAZY_COMMANDS, "hello", "fake_ucc_ext:hello")
+    monkeypatch.setitem(cli.LAZY_COMMANDS, "ghost", "no_such_pkg.cli:ghost")
+    r = run_cli(["--help"])
+    assert "hello" in r.stdout and "ghost" not in r.stdout
+    assert run_cli(["hello"]).stdout == "hello\n"
+    assert run_cli(["ghost"]).exit_code == 2
