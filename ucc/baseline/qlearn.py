@@ -14,9 +14,11 @@ longer than 200).  Calling ``CartPoleEnv`` directly also skips the
 ``PassiveEnvChecker``/``OrderEnforcing`` wrappers (about 25% of the step cost); the
 physics, the float32 observations and the seeded reset are gymnasium's.
 
-Switches (all off = the float64 CPU baseline):
+Switches (the float64 CPU baseline is ``div8`` on, everything else off; see
+docs/baseline.md for why the CPU baseline has the /8):
 
-``div8``            U = alpha * TD_error / 8 (the chip's learning-rate scaling)
+``div8``            U = alpha * TD_error / 8 (the chip's learning-rate scaling; on by
+                    default, ``div8=False`` is plain Watkins Q-learning with alpha)
 ``clamp``           Q clamped to [-127, 126]; if both actions' Q of the state end at
                     126, the updated one stays 126 and the other becomes 125
 ``int_round``       None, "nearest" or "floor": integer Q; alpha in Q12
@@ -85,7 +87,7 @@ class Config:
     reward: int = 8
     q_init: int = -127
     early_stop_score: int = 500
-    div8: bool = False
+    div8: bool = True
     clamp: bool = False
     int_round: str | None = None          # None | "nearest" | "floor"
     fixed_cartpole: bool = False
@@ -96,7 +98,10 @@ class Config:
                 "fixed_cartpole": self.fixed_cartpole, "lcg": self.lcg}
 
     def label(self) -> str:
-        on = [k if v is True else f"{k}={v}" for k, v in self.switches().items() if v]
+        """Name relative to the baseline (float64 with div8)."""
+        sw = self.switches()
+        on = ["no-div8"] if not sw.pop("div8") else []
+        on += [k if v is True else f"int_{v}" for k, v in sw.items() if v]
         return "+".join(on) or "float"
 
 
@@ -116,8 +121,8 @@ class Result:
         return Policy(edges=[list(c.theta_edges), list(c.theta_dot_edges)],
                       q=[list(r) for r in self.q],
                       meta={"platform": "cpu-float64" if not (c.int_round or c.clamp
-                                                              or c.fixed_cartpole or c.lcg
-                                                              or c.div8) else "cpu-emulated",
+                                                              or c.fixed_cartpole or c.lcg)
+                      else "cpu-emulated-chip-constraints",
                             "trainer": "ucc.baseline.qlearn", "seed": self.seed,
                             "updates": self.updates, "budget": c.updates,
                             "early_stop": self.early_stop, "episodes": self.episodes,

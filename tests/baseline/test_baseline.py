@@ -1,0 +1,140 @@
+"""The CPU Q-learning baseline: schedule, discretisation, switches, policy files, eval."""
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from ucc.baseline import policy as pol
+from ucc.baseline.evaluate import evaluate
+from ucc.baseline.qlearn import (DEFAULT_THETA_DOT_EDGES, DEFAULT_THETA_EDGES, Config,
+                                 rate, state_index, train)
+
+
+def test_rate_schedule():
+    assert rate(0) == 1.0 and rate(24) == 1.0
+    assert rate(249) == pytest.approx(0.1) and rate(400) == 0.1
+    assert rate(99) == pytest.approx(1 - math.log10(4))
+    r = [rate(k) for k in range(600)]
+    assert all(a >= b for a, b in zip(r, r[1:]))
+
+
+def test_state_index_is_numpy_digitize():
+    rng = np.random.default_rng(0)
+    e1, e2 = DEFAULT_THETA_EDGES, DEFAULT_THETA_DOT_EDGES
+    assert len(e1) == 5 and len(e2) == 11
+    vals = list(rng.uniform(-0.3, 0.3, 300)) + list(e1)
+    for th, thd in zip(vals, list(rng.uniform(-3, 3, 300)) + list(e2[:5])):
+        want = int(np.digitize(th, e1)) * 12 + int(np.digitize(thd, e2))
+        assert state_index(th, thd, e1, e2) == want
+    assert state_index(-1, -9, e1, e2) == 0 and state_index(1, 9, e1, e2) == 71
+
+
+def test_train_is_deterministic_and_counts_updates():
+    c = Config(updates=3000)
+    a, b = train(c, 5), train(c, 5)
+    assert a.q == b.q and a.updates == b.updates == 3000 and not a.early_stop
+    assert train(c, 6).q != a.q
+
+
+@pytest.mark.parametrize("switches", [{"clamp": True}, {"int_round": "nearest", "clamp": True},
+                                      {"lcg": True, "fixed_cartpole": True,
+                                       "int_round": "floor", "clamp": True}])
+def test_switches_bound_and_type(switches):
+    r = train(Config(updates=4000, **switches), 1)
+    flat = r.q[0] + r.q[1]
+    assert all(-127 <= v <= 126 for v in flat)
+    if "int_round" in switches:
+        assert all(isinstance(v, int) for v in flat)
+    for s in range(72):       # the tie fix: never both at the top
+        assert not (r.q[0][s] == r.q[1][s] == 126)
+
+
+def test_unclamped_float_exceeds_chip_range():
+    # rewards +8 and gamma 0.99 make the float fixed point 800: without the clamp Q
+    # leaves [-127, 126] -- the clamp switch must be what keeps it inside
+    r = train(Config(updates=30000), 0)
+    assert max(r.q[0] + r.q[1]) > 126
+
+
+def test_floor_rounding_differs_from_nearest():
+    a = train(Config(updates=5000, int_round="floor"), 2)
+    b = train(Config(updates=5000, int_round="nearest"), 2)
+    assert a.q != b.q
+
+
+def test_early_stop_at_500():
+    # a short run that reaches a score of 500 stops early
+    for seed in range(40):
+        r = train(Config(updates=50_000), seed)
+        if r.early_stop:
+            assert r.best_score == 500 and r.updates < 50_000
+            return
+    pytest.fail("no early stop in 40 seeds")
+
+
+# ---------------------------------------------------------------- policy files
+def _policy(q=None):
+    q = q or [[0] * 72, [0] * 72]
+    return pol.Policy(edges=[list(DEFAULT_THETA_EDGES), list(DEFAULT_THETA_DOT_EDGES)], q=q,
+                      meta={"platform": "test", "seed": 1})
+
+
+def test_policy_round_trip(tmp_path):
+    p = tmp_path / "p.json"
+    r = train(Config(updates=2000, int_round="nearest", clamp=True), 3)
+    pol.write(p, r.policy())
+    d = json.loads(p.read_text())
+    assert d["format"] == "ucc-policy/1" and d["features"] == ["theta", "theta_dot"]
+    assert len(d["q"]) == 2 and all(len(row) == 72 for row in d["q"])
+    assert all(isinstance(v, int) for v in d["q"][0])
+    assert d["switches"]["int_round"] == "nearest" and d["updates"] == 2000
+    back = pol.read(p)
+    assert back.q == r.q and back.edges[1] == list(DEFAULT_THETA_DOT_EDGES)
+    assert [f for f in os.listdir(tmp_path) if f.startswith(".tmp")] == []
+
+
+@pytest.mark.parametrize("mutate,msg", [
+    (lambda d: d.update(format="ucc-policy/2"), "format"),
+    (lambda d: d["edges"][0].pop(), "edges[0]"),
+    (lambda d: d["edges"][1].reverse(), "strictly increasing"),
+    (lambda d: d["q"][1].append(0), "q[1]"),
+    (lambda d: d["q"][0].__setitem__(3, "x"), "q[0][3]"),
+    (lambda d: d["q"][0].__setitem__(3, float("nan")), "q[0][3]"),
+    (lambda d: d.update(features=["x", "theta"]), "features"),
+])
+def test_policy_validation_errors(mutate, msg):
+    d = _policy().to_json()
+    mutate(d)
+    with pytest.raises(pol.PolicyError, match=msg.replace("[", r"\[").replace("]", r"\]")):
+        pol.validate(d)
+
+
+def test_policy_read_errors(tmp_path):
+    p = tmp_path / "bad.json"
+    p.write_text("{\n  \"format\": ,\n}")
+    with pytest.raises(pol.PolicyError, match=r"bad.json:2:\d+: not valid JSON"):
+        pol.read(p)
+    with pytest.raises(pol.PolicyError, match="no such file"):
+        pol.read(tmp_path / "missing.json")
+
+
+# ---------------------------------------------------------------- evaluation
+def test_evaluate_hand_policy_and_random():
+    # push towards where the pole is falling: right if theta_dot > 0
+    q = [[0] * 72, [0] * 72]
+    for s in range(72):
+        b_th, b_thd = divmod(s, 12)
+        if b_thd >= 6:
+            q[1][s] = 1
+        else:
+            q[0][s] = 1
+    good = evaluate(_policy(q), trials=20, seed=0)
+    assert good.mean > 150
+    rnd = evaluate(_policy(), trials=20, seed=0)         # all ties: random play
+    assert rnd.mean < 50 and not rnd.solved
+    assert evaluate(_policy(), trials=20, seed=0).scores == rnd.scores
+    assert max(good.scores) <= 200                       # CartPole-v0's TimeLimit
