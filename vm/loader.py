@@ -308,7 +308,13 @@ def _learning(y: Y, prof: Profile) -> Learning:
             start += len(part) + 1
     seen = set()
     for item, part, start in pieces:
-        rule = parse_rule(part, prof, lambda i, item=item, start=start: _rule_span(item, start + i))
+        try:
+            rule = parse_rule(part, prof,
+                              lambda i, item=item, start=start: _rule_span(item, start + i))
+        except DiagnosticError as e:
+            for d in e.diagnostics:
+                d.message = f"{item.path}: {d.message}"
+            raise
         if rule.target in seen:
             raise error("E1402", f"{item.path}: two rules for d{rule.target}",
                         _rule_span(item, start))

@@ -29,14 +29,15 @@ class Op:
     port: int = 0          # pin / pout / tr
     target: int = 0
 
-    def text(self, names: dict[int, str] | None = None) -> str:
+    def text(self, names: dict[int, str] | None = None, ports: dict | None = None) -> str:
         vals = []
+        ports = ports or {}
         for kind in self.ins.operands:
             if kind in ("rd", "ra", "rb"):
                 r = getattr(self, kind)
                 vals.append(names.get(r, f"r{r}") if names else f"r{r}")
             elif kind in ("pin", "pout"):
-                vals.append(f"p{self.port}")
+                vals.append(ports.get((kind, self.port), f"p{self.port}"))
             elif kind == "tr":
                 vals.append(f"y{self.port}")
             elif kind == "target":
@@ -65,6 +66,11 @@ class Program:
 
     def reg_names(self) -> dict[int, str]:
         return {i: n for n, i in self.reg_index.items()}
+
+    def port_names(self) -> dict[tuple[str, int], str]:
+        d = {("pin", i): n for n, i in self.inputs.items()}
+        d.update({("pout", i): n for n, i in self.outputs.items()})
+        return d
 
     def where(self, addr: int) -> str:
         """'file:line: text' for a word address (from the source map), or '@addr'."""

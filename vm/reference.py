@@ -79,6 +79,7 @@ class ReferenceEngine:
         R = [int(x) for x in ps.regs[:, a, n]]
         before = list(R)
         names = prog.reg_names() if self.trace else None
+        pnames = prog.port_names() if self.trace else None
         tr = self.trace
         if tr:
             tr(f"  {ps.pop.name}[{n}]" + (f" agent {a}" if st.agents > 1 else ""))
@@ -117,7 +118,7 @@ class ReferenceEngine:
                 v, _ = self.pay.bound(R[op.ra], "sat")
                 ps.out[op.port, a, n] = v
                 ps.sent[op.port, a, n] = True
-                note = f"  spike {v} on port {op.port}"
+                note = f"  spike {v}"
             elif k == TRACE:
                 lo, hi = prof.trace_range
                 v, clipped = m.clip(R[op.ra], lo, hi)
@@ -127,11 +128,11 @@ class ReferenceEngine:
                 note = f"  y{op.port} = {v}"
             elif k == END:
                 if tr:
-                    tr(f"    @{pc:<3} {op.text(names):<24}")
+                    tr(f"    @{pc:<3} {op.text(names, pnames):<24}{'':<22} ; {prog.where(pc)}")
                 break
             if tr:
                 src = prog.where(pc)
-                tr(f"    @{pc:<3} {op.text(names):<24}{note}    ; {src}")
+                tr(f"    @{pc:<3} {op.text(names, pnames):<24}{note:<22} ; {src}")
             pc = nxt
         if R != before:
             for idx, v in enumerate(R):
