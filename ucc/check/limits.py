@@ -28,5 +28,6 @@ def check_program_words(n: int, name: str, span: Span | None, p: Profile):
     if n > p.program_words:
         return diag("E0401", f"program '{name}' needs {n} words; the {p.name} profile "
                              f"allows {p.program_words}", span,
+                    f"word {p.program_words} (the first that does not fit) comes from here",
                     "split the neuron into two populations, or simplify it")
     return None

@@ -26,7 +26,7 @@ def check_new_name(scopes: Scopes, name: str, span: Span, local: bool) -> None:
     prev = scopes.local_conflict(name) if local else scopes.globals.get(name)
     if prev is not None:
         where = f"first declared here: {prev.span}" if prev.span else ""
-        raise err("E0203", f"'{name}' is already declared as a {prev.what()}", span, where)
+        raise err("E0203", f"'{name}' is already declared as {prev.a_what()}", span, where)
 
 
 def check_assignable(sym: Sym, name: str, span: Span) -> None:

@@ -54,8 +54,8 @@ def resolve(low, ins: Instr, n: int, e: A.Expr):
         hint = {"in": "read an input port with 'rdin' first",
                 "const": "use the immediate form (e.g. addi) or 'ldi' for constants",
                 "out": "output ports are written with 'send'"}.get(s.kind, "")
-        raise err("E0301", f"{_where(ins, n)} must be a register; '{e.id}' is a "
-                           f"{s.what()}", e.span, hint, syntax)
+        raise err("E0301", f"{_where(ins, n)} must be a register; '{e.id}' is "
+                           f"{s.a_what()}", e.span, hint, syntax)
     if kind in ("pin", "pout"):
         want = "in" if kind == "pin" else "out"
         if isinstance(e, A.Name):
@@ -64,7 +64,7 @@ def resolve(low, ins: Instr, n: int, e: A.Expr):
                 return s.index
             if s is not None and s.kind != "const":
                 raise err("E0301", f"{_where(ins, n)} must be {KIND_TEXT[kind]}; '{e.id}' "
-                                   f"is a {s.what()}", e.span, syntax)
+                                   f"is {s.a_what()}", e.span, syntax)
             if s is None:
                 ports = [nm for nm, sy in low.scopes.globals.items() if sy.kind == want]
                 raise err("E0202", f"unknown {'input' if want == 'in' else 'output'} port "
@@ -97,7 +97,7 @@ def _const(low, ins: Instr, n: int, e: A.Expr) -> int:
         if isinstance(e, A.Name):
             s = low.scopes.lookup(e.id)
             if s is not None and s.kind in ("state", "param", "let", "reg"):
-                note += f"; '{e.id}' is a {s.what()}: use the register form"
+                note += f"; '{e.id}' is {s.a_what()}: use the register form"
         raise err("E0301", f"{_where(ins, n)} must be {KIND_TEXT[ins.operands[n - 1]]} "
                            f"(a constant expression)", e.span, note)
     return v

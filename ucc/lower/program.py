@@ -164,8 +164,12 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
             self.emit("end", [], Span(path, nlines, 1))
         self.diags.extend(check_labels(self.body))
         self.diags.extend(check_reachability(self.body))
-        words = sum(1 for it in self.body if isinstance(it, MInstr))
-        name = self.neuron_name[0] if self.neuron_name else os.path.basename(path)
-        d = check_program_words(words, name, Span(path, 1, 1), self.profile)
+        instrs = [it for it in self.body if isinstance(it, MInstr)]
+        name = self.neuron_name[0] if self.neuron_name else \
+            os.path.splitext(os.path.basename(path))[0]
+        first_over = instrs[self.profile.program_words].span \
+            if len(instrs) > self.profile.program_words else None
+        d = check_program_words(len(instrs), name, first_over or Span(path, 1, 1),
+                                self.profile)
         if d is not None:
             self.diags.append(d)

@@ -29,6 +29,10 @@ class Sym:
     def readonly(self) -> bool:
         return self.kind in ("param", "const", "in", "out", "fn")
 
+    def a_what(self) -> str:
+        w = self.what()
+        return ("an " if w[0] in "aeiou" else "a ") + w
+
     def what(self) -> str:
         return {"state": "state register", "param": "parameter", "let": "temporary",
                 "const": "constant", "in": "input port", "out": "output port",

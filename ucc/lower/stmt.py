@@ -190,7 +190,7 @@ class StmtMixin:
             notes = [did_you_mean(s.mnemonic, MNEMONICS)]
             sym = self.scopes.lookup(s.mnemonic)
             if sym is not None and sym.kind != "fn":
-                notes.append(f"'{s.mnemonic}' is a {sym.what()}; assign with "
+                notes.append(f"'{s.mnemonic}' is {sym.a_what()}; assign with "
                              f"'{s.mnemonic} = ...'")
             elif sym is not None:
                 notes.append(f"call it: {s.mnemonic}(...)")

@@ -1,0 +1,54 @@
+// fixed.uc — fixed-point helpers for .uc programs (Q12: 4096 = 1.0).
+//
+//     include "lib/fixed.uc"        // path relative to the including file
+//
+// The ISA has no division, no floating point and no transcendental functions, so
+// programs build them from + - * and shifts, with the rounding of every step chosen
+// explicitly (mulshr / shr_round round to nearest).  Everything here is an inline fn:
+// it is expanded at each call, its parameters and lets are temporaries of the caller.
+// Tested numerically in tests/frontend/test_fixed.py (straight-line ISA evaluation).
+
+const Q12_ONE = 4096
+const Q12_TWO = 8192
+
+// clamp(v, lo, hi): v limited to [lo, hi] (lo <= hi); two instructions when lo and hi
+// are registers, constant bounds are materialised first.
+inline fn clamp(v, lo, hi) {
+    return min(max(v, lo), hi)
+}
+
+// recip12(b): 1/b in Q12, for b in Q12 with 2048 <= b <= 8192 (0.5 <= b <= 2.0).
+//
+// Newton–Raphson for f(y) = 1/y - b:  y <- y * (2 - b*y).  The relative error
+// e = 1 - b*y squares at each step (e' = e^2).  The first guess is the line
+//     y0 = k * (5/2 - b),  k = 32/41
+// which is exact at neither end but balances the error over [0.5, 2]:
+// |e0| <= 9/41 ~ 0.22, so e1 <= 0.048, e2 <= 2.3e-3, e3 <= 5.4e-6 — three unrolled
+// steps reach the Q12 resolution; every product is rounded to nearest (mulshr).
+//
+// Accuracy (exhaustive over every b in 2048..8192, against round(2^24 / b)):
+// at most 1 LSB (1/4096 ~ 2.4e-4) of error; exact for 4863 of the 6145 values,
+// -1 LSB for 571 and +1 LSB for 711.  17 words, 3 temporary registers.
+inline fn recip12(b) {
+    let y = fx(1.951219512195122, 12) - mulshr(b, fx(0.780487804878049, 12), 12)
+    y = mulshr(y, Q12_TWO - mulshr(b, y, 12), 12)
+    y = mulshr(y, Q12_TWO - mulshr(b, y, 12), 12)
+    y = mulshr(y, Q12_TWO - mulshr(b, y, 12), 12)
+    return y
+}
+
+// div12(a, b): a / b in Q12 via recip12 (same domain for b); error at most
+// |a| / 4096 LSB (from recip12) plus 1/2 LSB (the final rounding).
+inline fn div12(a, b) {
+    return mulshr(a, recip12(b), 12)
+}
+
+// The paper's small-angle approximations on [-0.418, 0.418] rad (x in Q12 radians):
+//     sin x ~ 0.98214 x          cos x ~ 1 - 0.00012052 * 4096 * x^2 (x in Q12)
+inline fn sin12(x) {
+    return mulshr(x, fx(0.98214, 12), 12)
+}
+
+inline fn cos12(x) {
+    return Q12_ONE - mulshr(mulshr(x, x, 12), fx(0.49365, 12), 12)
+}

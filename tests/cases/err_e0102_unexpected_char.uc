@@ -1,0 +1,2 @@
+state x: i24
+x = 1 $ 2    // error[E0102] col=7

@@ -1,0 +1,3 @@
+state x: i24
+x = 1
+/* this comment is never closed   // error[E0106] col=1

@@ -1,0 +1,2 @@
+state x: i24
+mov x            // error[E0303] col=1
