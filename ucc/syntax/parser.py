@@ -160,8 +160,9 @@ def parse(text: str, path: str) -> A.Module:
         notes = []
         if tok.type == "EQ" and ({"EQEQ", "LBRACE", "RPAR"} & set(e.expected)):
             notes.append("'=' assigns; compare with '=='")
-        if tok.type == "NAME" and "EQ" in e.expected:
-            notes.append("a statement is a raw instruction, an assignment or a call")
+        if tok.type == "_NL" and ({"NAME", "INT", "LPAR"} & set(e.expected)):
+            notes.append("a statement ends at the end of the line; an expression may "
+                         "continue onto the next line only inside parentheses")
         raise err("E0101", f"unexpected {_found(tok)}; expected " +
                   _expected(e.expected, lark), _tok_span(path, tok), *notes) from None
     except UnexpectedCharacters as e:
