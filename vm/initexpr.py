@@ -41,6 +41,12 @@ def compile_expr(text: str):
         if isinstance(node, (ast.Expression, ast.Load)) or isinstance(node, _BINOPS + _UNOPS):
             continue
         if isinstance(node, ast.BinOp):
+            if isinstance(node.op, (ast.Pow, ast.LShift)):
+                r = node.right
+                if not (isinstance(r, ast.Constant) and isinstance(r.value, int)
+                        and 0 <= r.value <= 64):
+                    raise InitExprError("the right operand of ** and << must be a literal "
+                                        "in [0, 64]", getattr(r, "col_offset", col))
             if not isinstance(node.op, _BINOPS):
                 raise InitExprError("operator not allowed (integers only: "
                                     "+ - * // % ** << >> & | ^ ~)", col)

@@ -26,6 +26,7 @@ POP_KEYS = ("program", "size", "params", "init")
 CONN_KEYS = ("from", "to", "type", "weight", "pre", "post", "learning", "name")
 CONN_TYPES = ("one_to_one", "dense", "explicit", "ring")
 LEARN_KEYS = ("rule", "rounding", "tag")
+MAX_SYNAPSES = 1 << 24
 
 
 def load_network(path: str | Path, profile: Profile | None = None) -> Network:
@@ -232,6 +233,10 @@ def _connection(y: Y, net: Network) -> Connection:
                             did_you_mean(ctype, CONN_TYPES) or
                             f"types: {', '.join(CONN_TYPES)}")
     prof = net.profile
+    if post.size * pre.size > MAX_SYNAPSES:
+        raise f["to"].err("E1123", f"connection of {pre.size} x {post.size} synapses is too "
+                                   f"large for the VM's dense synapse store "
+                                   f"(at most {MAX_SYNAPSES})")
     W = np.zeros((post.size, pre.size), dtype=np.int64)
     M = np.zeros((post.size, pre.size), dtype=bool)
     for k in ("pre", "post"):

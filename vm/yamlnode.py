@@ -156,8 +156,11 @@ def compose(text: str, file: str) -> Y:
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         span = Span(file, mark.line + 1, mark.column + 1) if mark else None
-        msg = " ".join(x for x in (e.context, e.problem) if x) or str(e)
-        raise error("E1101", f"malformed YAML: {msg}", span) from None
+        msg = e.problem or str(e)
+        note = ""
+        if e.context and e.context_mark is not None:
+            note = f"{e.context} at line {e.context_mark.line + 1}"
+        raise error("E1101", f"malformed YAML: {msg}", span, note) from None
     except yaml.YAMLError as e:
         raise error("E1101", f"{file}: malformed YAML: {e}") from None
     if node is None:
