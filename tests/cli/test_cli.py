@@ -140,3 +140,49 @@ def test_lazy_commands_register_and_missing_modules_are_skipped(monkeypatch):
     assert "hello" in r.stdout and "ghost" not in r.stdout
     assert run_cli(["hello"]).stdout == "hello\n"
     assert run_cli(["ghost"]).exit_code == 2
+
+
+def test_new_program_compiles_and_lints_clean(tmp_path):
+    pytest.importorskip("ucc.frontend")
+    f = tmp_path / "fresh.uc"
+    r = run_cli(["new", "fresh", "-o", str(f)])
+    assert r.exit_code == 0, r.output
+    r = run_cli(["lint", "--werror", str(f)])
+    assert r.exit_code == 0 and "0 warnings" in r.stderr, r.output
+    out = tmp_path / "fresh.ucx"
+    r = run_cli(["compile", str(f), "-o", str(out)])
+    assert r.exit_code == 0 and out.exists()
+    r = run_cli(["compile", str(f)])          # default output: beside the source
+    assert r.exit_code == 0 and out.exists()
+
+
+def test_compile_emits_and_unwritable_output(tmp_path):
+    pytest.importorskip("ucc.frontend")
+    src = str(ROOT / "programs" / "gate.uc")
+    r = run_cli(["compile", src, "-o", "-"])
+    assert r.exit_code == 0 and json.loads(r.stdout)["format"] == "ucx/1"
+    r = run_cli(["compile", src, "-o", str(tmp_path / "missing" / "g.ucx")])
+    assert r.exit_code == 1 and "E0911" in r.stderr
+    r = run_cli(["compile", src, "-f", "words", "-o", str(tmp_path / "g.txt")])
+    assert r.exit_code == 0 and (tmp_path / "g.txt").read_text().count("\n") >= 5
+
+
+def test_lint_json_and_exit_codes():
+    pytest.importorskip("ucc.frontend")
+    warn = "tests/cli/inputs/warn_lint.uc"
+    r = run_cli(["lint", warn, "--format", "json"])
+    assert r.exit_code == 0
+    codes = [d["code"] for d in json.loads(r.stdout)]
+    assert codes == ["W0101", "W0102", "W0401", "W0301", "W0402", "W0601"]
+    assert run_cli(["lint", "--werror", warn]).exit_code == 1
+    assert run_cli(["lint", "tests/cli/inputs/err_syntax.uc"]).exit_code == 1
+
+
+def test_lint_allow_comment(tmp_path):
+    pytest.importorskip("ucc.frontend")
+    f = tmp_path / "a.uc"
+    f.write_text("in x: -8..8\nout o\nsend(o, x >> 1)   // lint: allow W0301\nend\n")
+    r = run_cli(["lint", "--werror", str(f)])
+    assert r.exit_code == 0, r.output
+    f.write_text("in x: -8..8\nout o\nsend(o, x >> 1)\nend\n")
+    assert run_cli(["lint", "--werror", str(f)]).exit_code == 1

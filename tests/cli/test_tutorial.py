@@ -1,7 +1,11 @@
-"""Every example of docs/tutorial.md runs: ```uc blocks are files (first line
-``// file: NAME``) written into one scratch folder, ```console blocks are ``$ ucc ...``
-commands run there in order, each followed by its expected output (``...`` on a line
-of its own skips any number of lines)."""
+"""Every example of docs/tutorial.md runs, in order, in one scratch folder.
+
+* ```uc and ```toml blocks are files, named by their first line (``// NAME.uc: ...``,
+  ``# NAME.toml: ...``).  A block naming a file that a *command* created (``ucc new``)
+  must equal that file; otherwise the block is written.
+* ```console blocks are ``$ ucc ...`` commands, each followed by its expected output
+  (stdout and stderr); ``...`` on a line of its own skips any number of lines.
+"""
 import os
 import re
 import shlex
@@ -49,13 +53,20 @@ def test_tutorial_examples(tmp_path):
     old = os.getcwd()
     os.chdir(tmp_path)
     ran = 0
+    written: set[str] = set()
     try:
         for lang, text in blocks():
-            if lang == "uc":
+            if lang in ("uc", "toml"):
                 first = text.splitlines()[0]
-                m = re.match(r"// file: (\S+)", first)
-                assert m, f"a ```uc block must start with '// file: NAME': {first!r}"
-                (tmp_path / m.group(1)).write_text(text)
+                m = re.match(r"(?://|#) ([\w.-]+\.(?:uc|toml))\b", first)
+                assert m, f"a ```{lang} block must start with a comment naming its file: " \
+                          f"{first!r}"
+                f = tmp_path / m.group(1)
+                if f.exists() and m.group(1) not in written:
+                    assert f.read_text() == text, f"{f.name} differs from the tutorial"
+                else:
+                    f.write_text(text)
+                    written.add(m.group(1))
             elif lang == "console":
                 for cmd, expected in commands(text):
                     argv = shlex.split(cmd)

@@ -54,7 +54,10 @@ def decode_all(obj: Object, profile: Profile, where: str = "<object>"
     return out
 
 
-def make_names(obj: Object, decoded: list[tuple[Instr, list[int]]]) -> Names:
+def make_names(obj: Object, decoded: list[tuple[Instr, list[int]]],
+               any_symbol: bool = False) -> Names:
+    """Operand names.  ``any_symbol``: label targets may use any symbol of the object
+    (listings); otherwise only names the source language accepts (disassembly)."""
     n = Names()
     taken: set[str] = set()
     for r in sorted(obj.registers, key=lambda r: r.index):
@@ -80,7 +83,8 @@ def make_names(obj: Object, decoded: list[tuple[Instr, list[int]]]) -> Names:
     for name, addr in sorted(obj.symbols.items(), key=lambda kv: (kv[1], kv[0])):
         by_addr.setdefault(addr, []).append(name)
     for t in targets:
-        good = [s for s in by_addr.get(t, []) if is_plain_name(s) and s not in taken]
+        good = [s for s in by_addr.get(t, [])
+                if (any_symbol or is_plain_name(s)) and s not in taken]
         n.labels[t] = _fresh(good[0] if good else f"L{t}", taken)
     return n
 

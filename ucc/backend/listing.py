@@ -21,10 +21,13 @@ def _rel(path: str) -> str:
 
 def listing(obj: Object, profile: Profile, where: str = "<object>") -> str:
     decoded = decode_all(obj, profile, where)
-    names = make_names(obj, decoded)
+    names = make_names(obj, decoded, any_symbol=True)
     labels: dict[int, list[str]] = {}
     for name, addr in sorted(obj.symbols.items(), key=lambda kv: (kv[1], kv[0])):
         labels.setdefault(addr, []).append(name)
+    for addr, name in names.labels.items():
+        if name not in labels.get(addr, []):
+            labels.setdefault(addr, []).append(name)
     regs = ", ".join(f"r{r.index}={r.name}" for r in sorted(obj.registers, key=lambda r: r.index))
     width = (profile.word_bits + 3) // 4
     out = [f"; {obj.name}: {len(obj.words)} words, chip profile {profile.name}",
