@@ -17,7 +17,7 @@ import numpy as np
 
 from .evaluate import evaluate
 from .policy import PolicyError, read, write, write_json_atomic
-from .qlearn import Config, train
+from .qlearn import Config, theta_dot_edges, train
 
 CONFIGS = {
     "float": {},
@@ -82,6 +82,10 @@ def main(argv=None) -> int:
     s.add_argument("--updates", type=int, nargs="+", default=[50_000])
     s.add_argument("--seed0", type=int, default=0)
     s.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=list(CONFIGS))
+    s.add_argument("--theta-edges", type=float, nargs=5, default=None,
+                   help="5 pole-angle edges, rad (default: 6 equal bins over +-0.2095)")
+    s.add_argument("--theta-dot-L", type=float, default=None,
+                   help="angular-velocity edges linspace(-L, L, 11), rad/s (default 0.5)")
     s.add_argument("-o", "--output")
     args = ap.parse_args(argv)
 
@@ -106,6 +110,10 @@ def main(argv=None) -> int:
         for name in args.configs:
             t0 = time.perf_counter()
             cfg = Config(updates=budget, **CONFIGS[name])
+            if args.theta_edges:
+                cfg.theta_edges = list(args.theta_edges)
+            if args.theta_dot_L:
+                cfg.theta_dot_edges = theta_dot_edges(args.theta_dot_L)
             summary, rows = run_config(cfg, args.agents, args.seed0)
             summary["name"] = name
             summary["seconds"] = round(time.perf_counter() - t0, 1)

@@ -53,7 +53,7 @@ from .policy import FEATURES, Policy
 #   docs/baseline.md, "Choice of the bin edges") on seeds disjoint from the measurement.
 THETA_LIMIT = 0.2095
 DEFAULT_THETA_EDGES = [round(v, 6) for v in np.linspace(-THETA_LIMIT, THETA_LIMIT, 7)[1:-1]]
-DEFAULT_THETA_DOT_L = 1.0
+DEFAULT_THETA_DOT_L = 0.5
 
 
 def theta_dot_edges(L: float) -> list[float]:
