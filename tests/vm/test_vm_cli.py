@@ -1,0 +1,109 @@
+"""`ucc run` end to end, and both engines on every network in programs/."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from vm import Simulation, load_network
+from vm.cli import run
+
+ROOT = Path(__file__).resolve().parents[2]
+RING = ROOT / "programs" / "ring_relay.yaml"
+NETS = sorted((ROOT / "programs").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", NETS, ids=[p.name for p in NETS])
+def test_engines_agree_on_every_network(path):
+    net = load_network(path)
+    steps = net.steps or 50
+    snaps = []
+    for engine in ("reference", "batched"):
+        sim = Simulation(net, agents=3, seed=4, engine=engine)
+        sim.run(steps)
+        snaps.append((sim.snapshot(), sim.probe_arrays()))
+    for part in (0, 1):
+        a, b = snaps[0][part], snaps[1][part]
+        assert a.keys() == b.keys()
+        for k in a:
+            np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_ring_of_nine_gates_runs_identically_on_both_engines(tmp_path):
+    outs = {}
+    for engine in ("reference", "batched"):
+        d = tmp_path / engine
+        r = CliRunner().invoke(run, [str(RING), "--updates", "4", "--agents", "3",
+                                     "--seed", "7", "--engine", engine, "--out", str(d)])
+        assert r.exit_code == 0, r.output
+        assert "36 steps x 3 agent(s) x 18 neurons" in r.output
+        outs[engine] = dict(np.load(d / "probes.npz"))
+    a, b = outs["reference"], outs["batched"]
+    assert a.keys() == b.keys() == {"R.held", "G.fire"}
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    fire = a["G.fire"][:, 0, :]                    # (steps, 9): one gate per step, in order
+    assert (fire.sum(axis=1) == 1).all()
+    assert (fire.argmax(axis=1) == np.arange(36) % 9).all()
+    held = a["R.held"]
+    assert held[0, 1, 3] == 100 * 8 + 3            # agent 1 has seed 8
+    # relay k is gated at steps 9u + k + 1: after 36 steps relay 4 has shifted 4 times
+    # (it holds relay 0's start value), relay 8 only 3 times (relay 5's)
+    assert held[-1, 0, 4] == 700 + 0 and held[-1, 0, 8] == 700 + 5
+
+
+def test_trace_prints_instructions_with_source_lines():
+    r = CliRunner().invoke(run, [str(RING), "--steps", "1", "--trace"])
+    assert r.exit_code == 0, r.output
+    assert "step 0" in r.output and "G[0]" in r.output
+    assert "send fire" in r.output and "spike 1" in r.output
+    assert "gate.uc:21" in r.output and "send(fire, 1)" in r.output
+
+
+def test_usage_errors_exit_2():
+    assert CliRunner().invoke(run, [str(RING), "--steps", "1", "--updates", "1"]).exit_code == 2
+    assert CliRunner().invoke(run, [str(RING), "--trace", "--engine", "batched"]).exit_code == 2
+
+
+def test_bad_probe_and_missing_gating(tmp_path):
+    r = CliRunner().invoke(run, [str(RING), "--steps", "1", "--probe", "R.hold"])
+    assert r.exit_code == 1 and "did you mean 'held'" in r.output
+    f = tmp_path / "net.yaml"
+    f.write_text(RING.read_text().replace("gating:\n  population: G\n  period: 9\n", "")
+                 .replace("program: gate.uc", f"program: {ROOT}/programs/gate.uc")
+                 .replace("program: relay.uc", f"program: {ROOT}/programs/relay.uc"))
+    r = CliRunner().invoke(run, [str(f), "--updates", "2"])
+    assert r.exit_code == 1 and "gating" in r.output
+
+
+OVERFLOW_UC = """neuron ov
+state x: i24 = 8000000
+x = x + 100000
+end
+"""
+
+
+@pytest.mark.parametrize("engine", ["reference", "batched"])
+def test_strict_overflow_fault_names_population_neuron_line_step(tmp_path, engine):
+    (tmp_path / "ov.uc").write_text(OVERFLOW_UC)
+    f = tmp_path / "net.yaml"
+    f.write_text("populations:\n  A: {program: ov.uc, size: 3}\nsteps: 10\n")
+    r = CliRunner().invoke(run, [str(f)])
+    assert r.exit_code == 0 and "A.x: 3" in r.output          # counted, not fatal
+    r = CliRunner().invoke(run, [str(f), "--strict", "--engine", engine])
+    assert r.exit_code == 1
+    assert "population 'A' neuron 0 (agent 0) at step 3" in r.output
+    assert "ov.uc:3" in r.output and "x = x + 100000" in r.output
+
+
+def test_cycle_budget_fault(tmp_path):
+    body = "\n".join("x = x * x" for _ in range(130))     # 130 mul (2 cycles) > 256
+    (tmp_path / "slow.uc").write_text(f"neuron slow\nstate x: i24 = 1\n{body}\nend\n")
+    f = tmp_path / "net.yaml"
+    f.write_text("populations:\n  A: {program: slow.uc, size: 2}\nsteps: 2\n")
+    for engine in ("reference", "batched"):
+        r = CliRunner().invoke(run, [str(f), "--engine", engine])
+        assert r.exit_code == 1, r.output
+        assert "cycle budget of 256 exceeded" in r.output and "at step 0" in r.output
