@@ -63,8 +63,19 @@ class ConstMixin:
             if e.op in ("/", "%"):
                 raise Silent()        # E0501, reported by ucc.check.unsupported
             a = self.const_value(e.left)
+            if e.op in ("&&", "||"):
+                # a side that decides makes the condition constant (the other side is
+                # not evaluated: conditions should be free of side effects)
+                decide = 0 if e.op == "&&" else 1
+                if a is not None and bool(a) == bool(decide):
+                    return decide
+                b = self.const_value(e.right)
+                if b is not None and bool(b) == bool(decide):
+                    return decide
+                if a is None or b is None:
+                    return None
+                return int(bool(b))
             if a is None:
-                # still surface problems (e.g. overflow) on the right
                 return None
             b = self.const_value(e.right)
             if b is None:

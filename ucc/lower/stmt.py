@@ -123,12 +123,16 @@ class StmtMixin:
                 orelse = None
                 break
             nxt = self.new_label()
+            mark = len(self.body)
             try:
                 self.branch(cond, nxt, False)
-            except Silent:
-                pass
-            except DiagnosticError as e:
-                self.report(e)
+            except (Silent, DiagnosticError) as e:
+                if isinstance(e, DiagnosticError):
+                    self.report(e)
+                # keep the shape of the control flow (no cascade of E0701); the
+                # program is not emitted anyway
+                del self.body[mark:]
+                self.emit("bz", [0, nxt], cond.span)
             self.lower_block(block)
             last = i == len(arms) - 1 and orelse is None
             if not last and not self.terminated():

@@ -1,0 +1,1 @@
+// A program with no code is one 'end'.
