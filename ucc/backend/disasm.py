@@ -33,6 +33,7 @@ def is_plain_name(name: str) -> bool:
 class Names:
     """How operands print: register, port and label names of one object."""
     regs: dict[int, str] = field(default_factory=dict)
+    params: set[int] = field(default_factory=set)
     inputs: dict[int, str] = field(default_factory=dict)
     outputs: dict[int, str] = field(default_factory=dict)
     labels: dict[int, str] = field(default_factory=dict)
@@ -64,6 +65,8 @@ def make_names(obj: Object, decoded: list[tuple[Instr, list[int]]],
         if r.kind in ("state", "param") and is_plain_name(r.name) and r.name not in taken:
             n.regs[r.index] = r.name
             taken.add(r.name)
+            if r.kind == "param":
+                n.params.add(r.index)
     for table, ports, prefix in ((n.inputs, obj.inputs, "in"), (n.outputs, obj.outputs, "out")):
         for p in ports:
             if is_plain_name(p.name) and p.name not in taken:
@@ -99,6 +102,8 @@ def _fresh(base: str, taken: set[str]) -> str:
 
 
 def format_operand(kind: str, v: int, names: Names) -> str:
+    if kind == "rd" and v in names.params:
+        return f"r{v}"          # parameters are read-only by name; raw rN may write them
     if kind in ("rd", "ra", "rb"):
         return names.reg(v)
     if kind == "pin":
@@ -159,4 +164,6 @@ def disassemble(obj: Object, profile: Profile, where: str = "<object>") -> str:
         out.append(f"    {format_instr(ins, vals, names)}")
     if len(decoded) in names.labels:
         out.append(f"{names.labels[len(decoded)]}:")
+    if not decoded or decoded[-1][0].klass != "end":
+        out.append("// note: the object does not end with 'end'; compiling this appends one")
     return "\n".join(out) + "\n"
