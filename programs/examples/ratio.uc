@@ -7,6 +7,11 @@
 //   x0      = 48/17 - 32/17 * d         linear first guess for 1/d (error <= 1/17)
 //   x(k+1)  = x(k) * (2 - d * x(k))      Newton: the error squares each step
 //   q       = num * x                    rounded to nearest at every step
+//
+// (programs/lib/fixed.uc packages the same method as recip12 / div12, with a first
+// guess balanced over [0.5, 2.0]; this file spells it out.)
+
+include "../lib/fixed.uc"       // clamp
 
 neuron ratio
 
@@ -14,7 +19,7 @@ in  num: -4096..4096            // numerator, Q12
 in  den: 2048..4096             // denominator in [0.5, 1.0], Q12
 out q                           // num / den, Q12
 
-state last: i24 = 0             // the last quotient (observable by a probe)
+state last: -8192..8192 = 0     // the last quotient, |num / den| <= 2.0 (a probe reads it)
 
 const ONE = fx(1.0, 12)
 const GUESS_A = fx(2.8235294117647, 12)    // 48/17
@@ -31,6 +36,8 @@ let x = GUESS_A - mulshr(GUESS_B, d, 12)
 x = newton(x, d)
 x = newton(x, d)
 x = newton(x, d)
-last = mulshr(num, x, 12)
+// interval analysis cannot see that x converged (it tracks no correlation between x
+// and d), so bound the result to what the maths promises and lint can check it
+last = clamp(mulshr(num, x, 12), -8192, 8192)
 send(q, last)
 end
