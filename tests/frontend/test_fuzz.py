@@ -1,0 +1,103 @@
+"""Fuzzing the front end: whatever the input, lower_file returns a LoweredProgram or
+raises DiagnosticError — never another exception, never an internal error (E0001) —
+and every diagnostic renders."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ucc.diag import DiagnosticError, render
+from ucc.frontend import compile_file, lower_file
+from ucc.isa.table import MNEMONICS
+from ucc.profile import default_profile
+
+P = default_profile()
+ROOT = Path(__file__).resolve().parents[2]
+SEEDS = [p.read_text(encoding="utf-8", errors="replace")
+         for p in sorted((ROOT / "tests" / "cases").glob("ok_*.uc")) +
+         sorted((ROOT / "programs").rglob("*.uc"))]
+HOST = str(ROOT / "tests" / "cases" / "_fuzz_host.uc")   # never written: source= is given
+FAST = settings(max_examples=120, deadline=None,
+                suppress_health_check=list(HealthCheck))
+
+
+def check(text: str, assemble: bool = False) -> None:
+    try:
+        if assemble:
+            compile_file(HOST, P, text)
+        else:
+            lower_file(HOST, P, text)
+    except DiagnosticError as e:
+        assert e.diagnostics
+        for d in e.diagnostics:
+            assert d.code != "E0001", render(d)
+            render(d)
+
+
+TOKENS = (["neuron", "in", "out", "state", "param", "const", "inline", "fn", "let", "if",
+           "else", "return", "include", "end", "x", "y", "r0", "r15", "r99", "p", "o",
+           "fx", "send", "trace", "mulshr", "recip12", "clamp", "0", "1", "-1", "0x7f",
+           "99999999", "9.8", "1e5", "0b12", "\"lib/fixed.uc\"", "\"nope.uc\"", "i24",
+           "u3", "..", ":", "=", "==", "(", ")", "{", "}", ",", ";", "\n", "\n", "\n",
+           "+", "-", "*", "/", "%", "<<", ">>", "&", "|", "^", "~", "!", "&&", "||", "<",
+           ">", "<=", ">=", "!=", "lbl", "lbl:", "//c", "/*", "*/", " ", "\t", "$", "\x00"]
+          + list(MNEMONICS))
+PRELUDE = "in p\nout o\nstate x: i24 = 0\nstate y: 0..100 = 1\nparam k: i24 = 2\n"
+
+
+@FAST
+@given(st.text(max_size=300))
+def test_random_text(text):
+    check(text)
+
+
+@FAST
+@given(st.lists(st.sampled_from(TOKENS), max_size=60), st.booleans())
+def test_token_soup(tokens, prelude):
+    check((PRELUDE if prelude else "") + " ".join(tokens))
+
+
+@FAST
+@given(st.sampled_from(SEEDS), st.lists(st.tuples(st.integers(0, 10_000),
+                                                  st.integers(0, 12),
+                                                  st.sampled_from(TOKENS)), max_size=4))
+def test_mutated_programs(seed, edits):
+    text = seed
+    for pos, cut, tok in edits:
+        pos %= max(len(text), 1)
+        text = text[:pos] + tok + text[pos + cut:]
+    check(text, assemble=True)
+
+
+@FAST
+@given(st.sampled_from(SEEDS), st.integers(0, 10_000))
+def test_truncated_programs(seed, n):
+    check(seed[: n % (len(seed) + 1)], assemble=True)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.binary(max_size=200))
+def test_random_bytes(tmp_path_factory, data):
+    path = tmp_path_factory.mktemp("fuzz") / "bytes.uc"
+    path.write_bytes(data)
+    try:
+        lower_file(str(path), P)
+    except DiagnosticError as e:
+        for d in e.diagnostics:
+            assert d.code != "E0001", render(d)
+            render(d)
+
+
+def test_pathological_inputs():
+    for text in ["", "\n" * 1000, "(" * 100_000, "x = " + "(" * 100_000,
+                 "state x: i24\nx = " + "-" * 100_000 + "x",
+                 "state x: i24\nx = " + "+".join(["x"] * 5000),
+                 "state x: i24\nx = " + "9" * 50_000, "const A = 1" + "0" * 5000,
+                 "const A = fx(1e999999999, 12)", "const A = 1 << 99999999999",
+                 "const A = 2\nconst B = A" + " * A" * 150,
+                 "if x {" * 300, "{" * 10000, "}" * 10000, "\"" * 1000, "/*" * 1000,
+                 "\x00\x01\x02", "\ufeffend", "end\r\nend\rend", "\u2028x = 1",
+                 "state x: i24\n" + "x = x + 1\n" * 3000]:
+        check(text)
