@@ -23,11 +23,19 @@ def layout(obj):
             [(q.name, q.index) for q in obj.inputs], [(q.name, q.index) for q in obj.outputs])
 
 
-@pytest.mark.parametrize("path", PROGRAMS, ids=[str(p.relative_to(ROOT)) for p in PROGRAMS])
-def test_program_compiles_lints_clean_and_roundtrips(path, tmp_path):
-    obj = frontend.compile_file(str(path), P)
+IDS = [str(p.relative_to(ROOT)) for p in PROGRAMS]
+
+
+@pytest.mark.parametrize("path", PROGRAMS, ids=IDS)
+def test_program_lints_clean(path):
     prog = frontend.lower_file(str(path), P)
-    assert [f"{d.code}: {d.message}" for d in lint_program(prog, P)] == []
+    warnings = [f"{d.span}: {d.code}: {d.message}" for d in lint_program(prog, P)]
+    assert warnings == [], "ucc lint must be clean on every program under programs/"
+
+
+@pytest.mark.parametrize("path", PROGRAMS, ids=IDS)
+def test_program_roundtrips(path, tmp_path):
+    obj = frontend.compile_file(str(path), P)
     text = disassemble(obj, P, str(path))
     again_path = tmp_path / (path.stem + ".dis.uc")
     again_path.write_text(text)
