@@ -213,11 +213,15 @@ def test_resets_uniform():
 
 
 def test_neuron_step_resets_on_failure():
-    regs = {"x": 0, "x_dot": 0, "theta": fc.TH_LIM, "theta_dot": 4096, "seed": 99}
+    regs = {"x": 0, "x_dot": 0, "theta": fc.TH_LIM, "theta_dot": 4096, "seed": 99,
+            "fresh": 0}
     r = fc.neuron_step(regs, 1)
     assert r["out"]["reward"] == -1
     assert all(-204 <= r["regs"][k] <= 204 for k in ("x", "x_dot", "theta", "theta_dot"))
     assert r["regs"]["seed"] != 99
-    regs = {"x": 0, "x_dot": 0, "theta": 0, "theta_dot": 0, "seed": 99}
+    regs = {"x": 0, "x_dot": 0, "theta": 0, "theta_dot": 0, "seed": 99, "fresh": 0}
     r = fc.neuron_step(regs, 1)
     assert r["out"]["reward"] == 1 and r["regs"]["seed"] == 99
+    assert fc.neuron_step(regs, 1, gate=0) == {"regs": regs, "out": {}}
+    r = fc.neuron_step({**regs, "fresh": 1}, 1)
+    assert r["out"]["reward"] == 0 and r["regs"]["fresh"] == 0 and r["regs"]["seed"] != 99

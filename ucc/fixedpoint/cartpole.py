@@ -33,7 +33,9 @@ the paper rounds it to 0.2095), tested on the new state: in Q12 ``|x| > 9830`` o
 from __future__ import annotations
 
 from .lcg import LCG, next_x
-from .ops import (abs_, add, const, ldi, mulsh, mulshr, or_, slt, sub, subs)
+from .lcg import A as LCG_A, C as LCG_C
+from .ops import (abs_, add, addm, const, ldi, max_, min_, mulm, mulsh, mulshr, or_, slt, sub,
+                  zext)
 
 FRAC = 12
 ONE = 1 << FRAC
@@ -60,8 +62,16 @@ TWO20 = 2 << 20                               # 2.0 in Q20 (lui: 32 << 16)
 K_TAU = round(TAU * 2 ** 24)                 # 335544: tau in Q24
 X_LIM = 9830                                  # floor(2.4 * 4096): fail if |x| > X_LIM
 TH_LIM = 857                                  # floor(0.20943951 * 4096)
+X_MAX = 16384                                 # state saturation (declared ranges):
+V_MAX = 65536                                 # |x| <= 4 m, |v| <= 16, |theta| <= 0.5
+TH_MAX = 2048
 RESET_SPAN = 409                              # values -204..204
 RESET_OFF = 204
+
+
+def clamp(v: int, lim: int) -> int:
+    """``min(max(v, -lim), lim)`` (two instructions)."""
+    return min_(max_(v, ldi(-lim)), ldi(lim))
 
 
 def accelerations(theta: int, theta_dot: int, action: int) -> dict:
@@ -96,17 +106,19 @@ def step(state, action: int):
     x, xd, th, thd = state
     acc = accelerations(th, thd, action)
     k = ldi(K_TAU)
-    x2 = add(x, mulshr(xd, k, 24))                  # x += tau x_dot       (Q12)
-    xd2 = add(xd, mulshr(acc["xacc"], k, 28))       # x_dot += tau xacc    (Q16*Q24>>28)
-    th2 = add(th, mulshr(thd, k, 24))
-    thd2 = add(thd, mulshr(acc["thetaacc"], k, 28))
+    # Euler with the old velocities; each state saturates at its declared range
+    # (the .uc's state declarations), which never bites in an episode
+    x2 = clamp(add(x, mulshr(xd, k, 24)), X_MAX)            # x += tau x_dot   (Q12)
+    xd2 = clamp(add(xd, mulshr(acc["xacc"], k, 28)), V_MAX)  # Q16 * Q24 >> 28
+    th2 = clamp(add(th, mulshr(thd, k, 24)), TH_MAX)
+    thd2 = clamp(add(thd, mulshr(acc["thetaacc"], k, 28)), V_MAX)
     fail = or_(slt(X_LIM, abs_(x2)), slt(TH_LIM, abs_(th2)))
     return (x2, xd2, th2, thd2), bool(fail)
 
 
 def reset_value(x23: int) -> int:
     """One reset coordinate from one 23-bit LCG value: -204..204 (Q12)."""
-    return subs(mulsh(x23, ldi(RESET_SPAN), 23), ldi(RESET_OFF))
+    return sub(mulsh(x23, ldi(RESET_SPAN), 23), ldi(RESET_OFF))
 
 
 def reset(g: LCG):
@@ -114,24 +126,42 @@ def reset(g: LCG):
     return tuple(reset_value(g.next()) for _ in range(4))
 
 
-def neuron_step(regs: dict, action: int) -> dict:
+def lcg_next(seed: int) -> int:
+    """The LCG as the program computes it: ``zext(mod_add(mod_mul(seed, A), C), 23)``."""
+    return zext(addm(mulm(seed, ldi(LCG_A)), const(LCG_C)), 23)
+
+
+def neuron_step(regs: dict, action: int, gate: int = 1) -> dict:
     """What ``programs/cartpole.uc`` does in one time step.
 
-    ``regs`` holds ``x, x_dot, theta, theta_dot, seed``.  Step the physics with the
-    action; on failure the reward is -1 and the state is reset from the LCG *in the
-    same step*, so the state sent on is the start of the next episode (the Q-learning
-    circuit's TD target ignores s_{t+1} on failure).  Returns the new registers and the
-    outputs ``theta, theta_dot, reward, x, x_dot``.
+    ``regs`` holds ``x, x_dot, theta, theta_dot, seed, fresh``; ``action`` is the
+    action port's accumulator (> 0 pushes right, anything else left) and ``gate`` the
+    gate port's (the program does nothing unless it is > 0).
+
+    * ``fresh`` (initially 1): draw the first state from the LCG, send it with reward 0
+      (no transition to learn from), clear ``fresh``.
+    * otherwise step the physics with the action; on failure the reward is -1 and the
+      state is reset from the LCG *in the same step*, so the state sent on is the start
+      of the next episode (the TD target ignores s_{t+1} on failure); else reward +1.
+
+    Returns ``{"regs": new registers, "out": {theta, theta_dot, reward, x, x_dot}}``
+    (``out`` empty when not gated).
     """
-    s, fail = step((regs["x"], regs["x_dot"], regs["theta"], regs["theta_dot"]), action)
-    seed = regs["seed"]
+    regs = dict(regs)
+    if not gate > 0:
+        return {"regs": regs, "out": {}}
+    if regs["fresh"]:
+        fail, reward = True, 0
+        regs["fresh"] = 0
+    else:
+        s, fail = step((regs["x"], regs["x_dot"], regs["theta"], regs["theta_dot"]),
+                       1 if action > 0 else 0)
+        regs.update(x=s[0], x_dot=s[1], theta=s[2], theta_dot=s[3])
+        reward = -1 if fail else 1
     if fail:
-        vals = []
-        for _ in range(4):
-            seed = next_x(seed)
-            vals.append(reset_value(seed))
-        s = tuple(vals)
-    new = {"x": s[0], "x_dot": s[1], "theta": s[2], "theta_dot": s[3], "seed": seed}
-    out = {"theta": s[2], "theta_dot": s[3], "reward": -1 if fail else 1,
-           "x": s[0], "x_dot": s[1]}
-    return {"regs": new, "out": out}
+        for k in ("x", "x_dot", "theta", "theta_dot"):
+            regs["seed"] = lcg_next(regs["seed"])
+            regs[k] = reset_value(regs["seed"])
+    out = {"theta": regs["theta"], "theta_dot": regs["theta_dot"], "reward": reward,
+           "x": regs["x"], "x_dot": regs["x_dot"]}
+    return {"regs": regs, "out": out}
