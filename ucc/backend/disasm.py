@@ -25,6 +25,8 @@ _RAW_REG = re.compile(r"r[0-9]+\Z")
 
 def is_plain_name(name: str) -> bool:
     """A name the source language accepts as a user identifier."""
+    if not isinstance(name, str):
+        return False
     return bool(_IDENT.match(name)) and name not in KEYWORDS and name not in MNEMONICS \
         and not _RAW_REG.match(name)
 

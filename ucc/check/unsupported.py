@@ -44,6 +44,10 @@ def check_module(mod: A.Module, user_fns: set[str]) -> list[Diagnostic]:
         elif isinstance(node, A.Call):
             if node.name == "fx" and node.name not in user_fns:
                 for i, a in enumerate(node.args):
+                    if i > 0 and isinstance(a, A.Float):
+                        out.append(diag("E0502", f"the fraction bits of fx(...) must be an "
+                                                 f"integer, not '{a.text}'", a.span))
+                        continue
                     visit(a, in_fx=(i == 0))
                 return
             if node.name.lower() in TRANSCENDENTAL and node.name not in user_fns:

@@ -84,9 +84,9 @@ def exact_interval(op: Op, a: Interval, b: Interval, m: Scalar, width: int) -> I
     if mn in ("andi", "ori", "xori"):
         return _bitwise(mn[:-1], a, (i, i))
     if mn == "zext":
-        if i >= width or (a[0] >= 0 and a[1] < (1 << i)):
+        if a[0] >= 0 and a[1] < (1 << i):
             return a
-        return 0, (1 << i) - 1
+        return 0, (1 << i) - 1          # (sh >= width: the mod policy wraps it back)
     if mn == "sext":
         if i == 0:
             return 0, 0

@@ -28,7 +28,7 @@ from .expr import ExprMixin
 from .scope import RAW_REG, RegAlloc, Scopes
 from .stmt import StmtMixin
 
-MAX_SOURCE_BYTES = 1_000_000
+MAX_SOURCE_BYTES = 262_144     # 256 KiB: far beyond any neuron program (<= program_words)
 
 
 class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
@@ -125,7 +125,13 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
         self.lower_stmts(self.main_stmts)
         self.finish(path, text)
         if self.diags:
-            raise DiagnosticError(self.diags)
+            seen, out = set(), []
+            for d in self.diags:
+                key = (d.code, d.message, d.span)
+                if key not in seen:
+                    seen.add(key)
+                    out.append(d)
+            raise DiagnosticError(out)
         name = self.neuron_name[0] if self.neuron_name else \
             os.path.splitext(os.path.basename(path))[0]
         return LoweredProgram(name=name, path=path, registers=self.registers,

@@ -179,6 +179,9 @@ class StmtMixin:
             if r is not None:
                 self.release(*r)
             return
+        if sym is not None and sym.kind != "poison":
+            raise err("E0208", f"{sym.a_what()[0].upper()}{sym.a_what()[1:]} '{c.name}' "
+                               f"is not a function", c.name_span)
         if c.name in BUILTINS or c.name == "fx":
             raise err("E0212", f"the value of '{c.name}(...)' is not used", c.span,
                       "assign it: x = " + c.name + "(...)")

@@ -84,7 +84,7 @@ def _parser() -> Lark:
     global _PARSER
     if _PARSER is None:
         _PARSER = Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="basic",
-                       propagate_positions=True, maybe_placeholders=True,
+                       propagate_positions=True, maybe_placeholders=True, cache=True,
                        postlex=PostLex("<unset>"))
     return _PARSER
 
