@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from ucc.backend.assemble import assemble
 from ucc.backend.disasm import disassemble
 from ucc.diag import SOURCES
+from ucc.lint import lint_object, lint_program
 from ucc.ir import LoweredProgram, MInstr, Port, Register
 from ucc.isa.encoding import operand_range
 from ucc.isa.table import END, INSTRUCTIONS, JUMP
@@ -65,6 +66,8 @@ def programs(draw):
 @given(programs())
 def test_disasm_compiles_back_to_identical_words(tmp_path_factory, prog):
     obj = assemble(prog, P)
+    # lint never crashes, and sees the same program in the object as in the IR
+    assert [d.code for d in lint_object(obj, P)] == [d.code for d in lint_program(prog, P)]
     text = disassemble(obj, P, "fuzz.ucx")
     path = str(tmp_path_factory.getbasetemp() / "fuzz_dis.uc")
     SOURCES.add(path, text)

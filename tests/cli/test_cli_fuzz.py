@@ -1,0 +1,58 @@
+"""No object file, however mangled, makes disasm or lint crash: they exit 0 or 1 with
+diagnostics, never an internal error (E0999) or a traceback."""
+import copy
+import json
+
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from golden import run_cli
+from ucc.backend.assemble import assemble
+from ucc.ir import LoweredProgram, MInstr, Port, Register
+from ucc.profile import default_profile
+
+P = default_profile()
+BASE = assemble(LoweredProgram(
+    "t", "t.uc", [Register("v", 0, "state", -5, 5, 1), Register("k", 1, "param", 0, 3, 2)],
+    [Port("a", 0, "in", -9, 9)], [Port("o", 0, "out", *P.payload_range)],
+    [MInstr("rdin", [2, 0]), MInstr("bz", [2, 3]), MInstr("send", [0, 0]),
+     MInstr("end", [])]), P).to_dict()
+
+json_values = st.recursive(
+    st.none() | st.booleans() | st.integers(-2**40, 2**40) | st.text(max_size=8),
+    lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(max_size=5), c, max_size=4),
+    max_leaves=10)
+
+
+@st.composite
+def mangled(draw):
+    d = copy.deepcopy(BASE)
+    for _ in range(draw(st.integers(1, 3))):
+        path = draw(st.sampled_from([
+            ("words",), ("registers",), ("inputs",), ("outputs",), ("symbols",),
+            ("source_map",), ("flags",), ("lines",), ("profile",), ("name",),
+            ("registers", 0, "index"), ("registers", 0, "lo"), ("registers", 1, "kind"),
+            ("inputs", 0, "index"), ("words", 1), ("source_map", 0), ("symbols", "x"),
+            ("registers", 0, "name")]))
+        value = draw(json_values | st.sampled_from(
+            ["0xffffffff", "0x7c000000", -1, 99, "add", "", "a b"]))
+        try:
+            target = d
+            for key in path[:-1]:
+                target = target[key]
+            target[path[-1]] = value
+        except (TypeError, KeyError, IndexError):
+            pass   # an earlier mutation replaced the container
+    return d
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(mangled())
+def test_mangled_objects_are_diagnosed(tmp_path, d):
+    f = tmp_path / "m.ucx"
+    f.write_text(json.dumps(d))
+    for cmd in ("disasm", "lint"):
+        r = run_cli([cmd, str(f)])
+        assert r.exit_code in (0, 1), r.output
+        assert "E0999" not in r.output, r.output
+        assert r.exception is None or isinstance(r.exception, SystemExit)
