@@ -34,6 +34,7 @@ class PostLex:
         self.path = path
 
     def process(self, stream):
+        self.open = []     # the '(' tokens not closed yet (for error notes)
         depth = 0
         nl = None          # a pending (collapsed) newline
         held = None        # a NAME waiting to see whether '(' follows
@@ -50,11 +51,14 @@ class PostLex:
                 continue
             if t == "LPAR":
                 depth += 1
+                self.open.append(tok)
                 if depth > MAX_PAREN_DEPTH:
                     raise err("E0103", f"parentheses nested too deeply (limit "
                                        f"{MAX_PAREN_DEPTH})", _tok_span(self.path, tok))
             elif t == "RPAR":
                 depth = max(0, depth - 1)
+                if self.open:
+                    self.open.pop()
             if nl is not None:
                 if t not in ("ELSE", "LBRACE"):
                     if held is not None:
@@ -113,7 +117,9 @@ def _describe(term: str, lark: Lark) -> str:
 
 
 def _expected(names, lark: Lark) -> str:
-    items = sorted({_describe(n, lark) for n in names})
+    first = ("')'", "'}'", "'{'", "end of line")
+    items = sorted({_describe(n, lark) for n in names},
+                   key=lambda d: (first.index(d) if d in first else len(first), d))
     if len(items) > 10:
         items = items[:10] + ["..."]
     return ", ".join(items) if items else "nothing"
@@ -146,12 +152,13 @@ def parse(text: str, path: str) -> A.Module:
         tree = _run(lark, text, path)
     except UnexpectedEOF as e:
         raise err("E0106", "unexpected end of file; expected " + _expected(e.expected, lark),
-                  _eof_span(path, text)) from None
+                  _eof_span(path, text), _unclosed(lark, path)) from None
     except UnexpectedToken as e:
         tok = e.token
         if tok.type == "$END":
             raise err("E0106", "unexpected end of file; expected " +
-                      _expected(e.expected, lark), _eof_span(path, text)) from None
+                      _expected(e.expected, lark), _eof_span(path, text),
+                      _unclosed(lark, path)) from None
         sp0 = tok.start_pos or 0
         if (tok.type == "SLASH" and text.startswith("/*", sp0)) or \
                 (tok.type == "STAR" and sp0 > 0 and text.startswith("/*", sp0 - 1)):
@@ -160,6 +167,18 @@ def parse(text: str, path: str) -> A.Module:
         notes = []
         if tok.type == "EQ" and ({"EQEQ", "LBRACE", "RPAR"} & set(e.expected)):
             notes.append("'=' assigns; compare with '=='")
+        opened = getattr(lark.options.postlex, "open", [])
+        if opened and "RPAR" in e.expected:
+            o = opened[-1]
+            notes.append(f"the '(' at {path}:{o.line}:{o.column} is not closed")
+        line_text = text.split("\n")[(tok.line or 1) - 1] if tok.line else ""
+        first = line_text.split()[0] if line_text.split() else ""
+        if first in ("while", "for", "loop", "do", "until"):
+            notes.append("there are no loops: branches go forward only (a program runs to "
+                         "completion once per step); unroll the loop")
+        if tok.type in ("PLUS", "MINUS", "STAR", "BAR", "AMP", "CARET", "SHL", "SHR") \
+                and text.startswith("=", (tok.end_pos or 0)):
+            notes.append(f"there are no compound assignments: write x = x {tok.value} ...")
         if tok.type == "_NL" and ({"NAME", "INT", "LPAR"} & set(e.expected)):
             notes.append("a statement ends at the end of the line; an expression may "
                          "continue onto the next line only inside parentheses")
@@ -183,6 +202,14 @@ def parse(text: str, path: str) -> A.Module:
                                                      getattr(e, "column", 1) or 1)) from None
     _check_depth(tree, path)
     return Converter(path).module(tree, text)
+
+
+def _unclosed(lark: Lark, path: str) -> str:
+    opened = getattr(lark.options.postlex, "open", [])
+    if opened:
+        o = opened[-1]
+        return f"the '(' at {path}:{o.line}:{o.column} is not closed"
+    return ""
 
 
 def _run(lark: Lark, text: str, path: str):
