@@ -157,3 +157,13 @@ def test_every_code_is_documented():
     doc = path.read_text()
     for code in CODES:
         assert code in doc, code
+
+
+def test_store_outside_declared_range():
+    regs = [("n", "state", 0, 7)]
+    assert codes(prog([("ldi", 0, 9), ("send", 0, 0), "end"], regs=regs)) == ["W0403"]
+    assert codes(prog([("ldi", 0, 7), ("send", 0, 0), "end"], regs=regs)) == []
+    assert codes(prog([("rdin", 0, 0), ("send", 0, 0), "end"], regs=regs,
+                      ins=[("a", (0, 100))])) == ["W0403"]
+    assert codes(prog([("rdin", 0, 0), ("send", 0, 0), "end"], regs=regs,
+                      ins=[("a", (0, 7))])) == []
