@@ -101,3 +101,36 @@ def test_pathological_inputs():
                  "\x00\x01\x02", "\ufeffend", "end\r\nend\rend", "\u2028x = 1",
                  "state x: i24\n" + "x = x + 1\n" * 3000]:
         check(text)
+
+
+def test_other_profile_limits_come_from_the_profile(tmp_path):
+    """A small chip: every limit the front end applies follows the profile."""
+    from ucc.profile import PROFILE_DIR, load_profile
+    text = (PROFILE_DIR / "loihi2.toml").read_text(encoding="utf-8")
+    for k, v in {"state_bits": 16, "payload_bits": 16, "registers": 8, "imm_bits": 8,
+                 "wide_imm_bits": 12, "program_words": 64, "input_ports": 2,
+                 "output_ports": 2, "traces": 1, "shift_bits": 4}.items():
+        text = "\n".join(f"{k} = {v}" if line.split("=")[0].strip() == k else line
+                         for line in text.splitlines())
+    (tmp_path / "small.toml").write_text(text)
+    small = load_profile(tmp_path / "small.toml")
+    assert small.registers == 8 and small.imm_bits == 8
+    lp = lower_file(str(tmp_path / "a.uc"), small,
+                    "state x: i16\nx = x + 100\nx = x + 200\nx = 2000\nx = 30000\n")
+    assert [i.mnemonic for i in lp.body] == ["addi", "ldi", "add", "ldi", "lui", "ori",
+                                             "end"]
+    for src, code in [("state x: i17\n", "E0309"), ("state x: i16\nx = x << 16\n", "E0302"),
+                      ("in a\nin b\nin c\n", "E0403"), ("state x: i16\ntrace(2, x)\n", "E0405"),
+                      ("const A = 40000\n", "E0307"),
+                      ("state x: i16\n" + "".join(f"let t{i} = x\n" for i in range(8)), "E0402"),
+                      ("state x: i16\n" + "x = x + 1\n" * 65, "E0401")]:
+        try:
+            lower_file(str(tmp_path / "b.uc"), small, src)
+            raise AssertionError(src)
+        except DiagnosticError as e:
+            assert code in {d.code for d in e.diagnostics}, (src, e)
+    for seed in SEEDS:
+        try:
+            compile_file(HOST, small, seed)
+        except DiagnosticError as e:
+            assert all(d.code != "E0001" for d in e.diagnostics)

@@ -121,10 +121,10 @@ class ConstMixin:
             if not lo <= v <= hi:
                 raise err("E0307", f"constant {v} does not fit the {self.profile.state_bits}"
                                    f"-bit registers that {e.name} operates on", a.span)
-        if e.name in ("shr_floor", "shr_round") and not 0 <= vals[1] <= 31:
-            raise err("E0302", f"shift amount {vals[1]} is outside [0, 31]", e.args[1].span)
+        sh = (1 << self.profile.shift_bits) - 1
+        if e.name in ("shr_floor", "shr_round") and not 0 <= vals[1] <= sh:
+            raise err("E0302", f"shift amount {vals[1]} is outside [0, {sh}]", e.args[1].span)
         if e.name in ("mulsh", "mulshr", "zext", "sext"):
-            sh = (1 << self.profile.shift_bits) - 1
             if not 0 <= vals[-1] <= sh:
                 raise err("E0302", f"{e.name}: bit count {vals[-1]} is outside [0, {sh}]",
                           e.args[-1].span)

@@ -96,7 +96,8 @@ class StmtMixin:
         if sym is None:
             raise err("E0202", f"unknown name '{s.name}'", s.name_span,
                       did_you_mean(s.name, self.scopes.visible_names()),
-                      f"declare it with 'let {s.name} = ...' or 'state {s.name}: i24'")
+                      f"declare it with 'let {s.name} = ...' or 'state {s.name}: "
+                      f"i{self.profile.state_bits}'")
         if sym.kind == "poison":
             raise Silent()
         check_assignable(sym, s.name, s.name_span)
