@@ -13,3 +13,12 @@ def test_isa_md_mentions_every_instruction_with_its_encoding():
     for ins in INSTRUCTIONS:
         assert f"`{ins.syntax()}`" in text
         assert f"`{ins.opcode:#04x}`[31:26]" in text
+
+
+def test_isa_md_follows_the_profile():
+    from pathlib import Path
+
+    from ucc.profile import load_profile
+    narrow = load_profile(Path(__file__).parent / "profiles" / "narrow.toml")
+    text = generate(narrow)
+    assert "28-bit words" in text and "`0x01`[27:22] rd[21:19] ra[18:16] rb[15:13]" in text

@@ -7,7 +7,11 @@ from ucc.isa.encoding import EncodingError, decode, encode, operand_range
 from ucc.isa.table import INSTRUCTIONS
 from ucc.profile import PROFILE_DIR, load_profile
 
-PROFILES = [load_profile(p) for p in sorted(PROFILE_DIR.glob("*.toml"))]
+from pathlib import Path
+
+# every shipped profile, plus a narrower test geometry (28-bit words, 8 registers)
+PROFILES = [load_profile(p) for p in sorted(PROFILE_DIR.glob("*.toml")) +
+            sorted((Path(__file__).parent / "profiles").glob("*.toml"))]
 
 
 def operands(ins, p):

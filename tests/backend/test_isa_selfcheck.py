@@ -7,7 +7,10 @@ from ucc.isa import encoding, table
 from ucc.isa.table import Instr
 from ucc.profile import PROFILE_DIR, default_profile, load_profile
 
-PROFILES = sorted(PROFILE_DIR.glob("*.toml"))
+from pathlib import Path
+
+# every shipped profile, plus a narrower test geometry
+PROFILES = sorted(PROFILE_DIR.glob("*.toml")) + sorted((Path(__file__).parent / "profiles").glob("*.toml"))
 
 
 @pytest.mark.parametrize("path", PROFILES, ids=[p.stem for p in PROFILES])
