@@ -40,3 +40,80 @@ def check_assignable(sym: Sym, name: str, span: Span) -> None:
             "fn": "",
         }
         raise err("E0204", f"cannot assign to {sym.what()} '{name}'", span, notes[sym.kind])
+
+
+def check_unexpanded_fn(fn, globals_: dict, builtins: set[str], mnemonics) -> list:
+    """Name errors in the body of an inline fn that is never called (its body is not
+    lowered, so nothing else would look at it): unknown names, functions, mnemonics."""
+    from ..diag import did_you_mean
+    from ..isa.table import BY_NAME
+    from ..syntax import ast as A
+    from .codes import diag
+    from .unsupported import TRANSCENDENTAL
+
+    out = []
+    scopes = [{p for p, _ in fn.params}]
+
+    def known(name: str) -> bool:
+        return any(name in s for s in scopes) or name in globals_ or \
+            RAW_REG.match(name) is not None
+
+    def visible():
+        return sorted(set().union(*scopes) | {n for n, s in globals_.items()
+                                              if s.kind != "fn"})
+
+    def expr(e):
+        if isinstance(e, A.Name):
+            if not known(e.id):
+                out.append(diag("E0202", f"unknown name '{e.id}'", e.span,
+                                did_you_mean(e.id, visible()),
+                                f"in inline fn '{fn.name}' (never called)"))
+        elif isinstance(e, A.Unary):
+            expr(e.operand)
+        elif isinstance(e, A.Binary):
+            expr(e.left)
+            expr(e.right)
+        elif isinstance(e, A.Call):
+            if e.name not in builtins and e.name.lower() not in TRANSCENDENTAL and not (
+                    e.name in globals_ and globals_[e.name].kind == "fn"):
+                fns = [n for n, s in globals_.items() if s.kind == "fn"]
+                out.append(diag("E0205", f"unknown function '{e.name}'", e.name_span,
+                                did_you_mean(e.name, sorted(builtins) + fns),
+                                f"in inline fn '{fn.name}' (never called)"))
+            for a in e.args:
+                expr(a)
+
+    def stmts(ss):
+        for s in ss:
+            if isinstance(s, A.Let):
+                expr(s.value)
+                scopes[-1].add(s.name)
+            elif isinstance(s, A.Assign):
+                expr(A.Name(s.name_span, s.name))
+                expr(s.value)
+            elif isinstance(s, (A.Return,)):
+                expr(s.value)
+            elif isinstance(s, A.CallStmt):
+                expr(s.call)
+            elif isinstance(s, A.If):
+                for c, b in s.arms:
+                    expr(c)
+                    scopes.append(set())
+                    stmts(b.stmts)
+                    scopes.pop()
+                if s.orelse is not None:
+                    scopes.append(set())
+                    stmts(s.orelse.stmts)
+                    scopes.pop()
+            elif isinstance(s, A.Raw):
+                ins = BY_NAME.get(s.mnemonic)
+                if ins is None:
+                    out.append(diag("E0201", f"unknown instruction '{s.mnemonic}'",
+                                    s.mnem_span, did_you_mean(s.mnemonic, mnemonics),
+                                    f"in inline fn '{fn.name}' (never called)"))
+                    continue
+                for kind, op in zip(ins.operands, s.operands):
+                    if kind != "target":
+                        expr(op)
+    stmts(fn.body.stmts)
+    return out

@@ -14,15 +14,16 @@ from ..check.codes import diag, err
 from ..check.labels import check_labels
 from ..check.limits import check_program_words
 from ..check.reachability import check_reachability
+from ..check.names import check_unexpanded_fn
 from ..check.unsupported import check_module
 from ..diag import SOURCES, Diagnostic, DiagnosticError, Span
 from ..ir import Label, LoweredProgram, MInstr
 from ..isa.kernels import Scalar
-from ..isa.table import BY_NAME
+from ..isa.table import BY_NAME, MNEMONICS
 from ..profile import Profile
 from ..syntax import ast as A
 from ..syntax.parser import parse
-from .consts import ConstMixin
+from .consts import ALL_BUILTINS, ConstMixin
 from .decls import DeclMixin
 from .expr import ExprMixin
 from .scope import RAW_REG, RegAlloc, Scopes
@@ -50,6 +51,7 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
         self.included: set[str] = set()
         self.nlabels = 0
         self.expansions = 0
+        self.expanded: set[str] = set()
         self.ra: RegAlloc | None = None
 
     # ---------------------------------------------------------------- plumbing
@@ -123,6 +125,10 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
             self.diags.extend(check_module(m, fns))
         self.ra = RegAlloc(self.profile, len(self.registers), self.raw_registers())
         self.lower_stmts(self.main_stmts)
+        for sym in list(self.scopes.globals.values()):
+            if sym.kind == "fn" and sym.name not in self.expanded:
+                self.diags.extend(check_unexpanded_fn(sym.decl, self.scopes.globals,
+                                                      ALL_BUILTINS, MNEMONICS))
         self.finish(path, text)
         if self.diags:
             seen, out = set(), []

@@ -252,6 +252,7 @@ class StmtMixin:
             self.ra.lets[r] = f"{fn.name}.{pname}"
             bindings[pname] = Sym("let", pname, pspan, reg=r)
         self.expansions += 1
+        self.expanded.add(fn.name)
         frame = Frame(fn.name, [bindings], call_span=c.span)
         for lbl in self.labels_in(fn.body):
             frame.labels[lbl] = f"{lbl}.{fn.name}{self.expansions}"
