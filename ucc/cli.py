@@ -184,6 +184,8 @@ def main():
 
     Write neuron programs in .uc, compile them to microcode words, lint them,
     disassemble objects, and run networks in the VM.
+
+    Exit status: 0 success, 1 errors (diagnostics are printed), 2 bad usage.
     """
 
 
@@ -222,22 +224,23 @@ def compile(file, output, emit_fmt, chip, diag_format):
 
 # ------------------------------------------------------------------ lint
 def lint_path(path: str, profile: Profile) -> list[Diagnostic]:
-    """Lint one .uc source (or a .ucx object); compile errors come back as errors."""
+    """Lint one .uc source (or a .ucx object); problems that stop compilation (or
+    loading) come back as errors, so one bad file does not hide the others."""
     from .lint import lint_object, lint_program
-    if path.endswith(".ucx"):
-        from .backend.objfile import load
-        return lint_object(load(path), profile, path)
-    source = read_source(path)
-    from .backend.assemble import assemble
-    from .frontend import lower_file
     try:
+        if path.endswith(".ucx"):
+            from .backend.objfile import load
+            if Path(path).is_dir():
+                raise fail("E0910", f"{path}: is a directory, not an object file")
+            return lint_object(load(path), profile, path)
+        source = read_source(path)
+        from .backend.assemble import assemble
+        from .frontend import lower_file
         prog = lower_file(path, profile, source=source)
         assemble(prog, profile)
-    except DiagnosticError as e:
+        return lint_program(prog, profile)
+    except (DiagnosticError, UserError) as e:
         return e.diagnostics
-    except UserError as e:
-        return e.diagnostics
-    return lint_program(prog, profile)
 
 
 @main.command()
