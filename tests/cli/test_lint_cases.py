@@ -1,0 +1,33 @@
+"""Lint corpus: every tests/cli/lint_cases/*.uc carries its expected warnings inline
+(``// warning[W0401]`` on the line the warning points at); clean_*.uc expect none.
+One parametrizer checks them all, and every lint code has a case."""
+import re
+
+import pytest
+
+from golden import ROOT
+from ucc.lint import CODES, lint_program
+from ucc.profile import default_profile
+
+frontend = pytest.importorskip("ucc.frontend")
+CASES = sorted((ROOT / "tests" / "cli" / "lint_cases").glob("*.uc"))
+MARK = re.compile(r"warning\[(W\d{4})\]")
+
+
+def expected(path):
+    return sorted((n, code) for n, line in enumerate(path.read_text().splitlines(), 1)
+                  for code in MARK.findall(line))
+
+
+@pytest.mark.parametrize("path", CASES, ids=[p.name for p in CASES])
+def test_lint_case(path):
+    p = default_profile()
+    got = sorted((d.span.line, d.code) for d in lint_program(frontend.lower_file(str(path), p), p))
+    assert got == expected(path)
+    if path.name.startswith("clean_"):
+        assert got == []
+
+
+def test_every_code_has_a_case():
+    covered = {code for p in CASES for _, code in expected(p)}
+    assert covered == set(CODES)
