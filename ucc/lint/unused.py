@@ -1,18 +1,21 @@
-"""W0101-W0103: declared input ports, state registers and parameters never used."""
+"""W0101-W0104: declared input ports, state registers, parameters and output ports
+never used."""
 from __future__ import annotations
 
-from ..isa.table import READ
+from ..isa.table import READ, SEND
 from .unit import Unit
 
 CODES = {
     "W0101": "input port is never read",
     "W0102": "state register is never used",
     "W0103": "parameter is never read",
+    "W0104": "output port is never sent on",
 }
 
 
 def check(unit: Unit):
     read_ports = {op.get("pin") for op in unit.ops if op.ins.klass == READ}
+    sent_ports = {op.get("pout") for op in unit.ops if op.ins.klass == SEND}
     used_regs = {v for op in unit.ops for k, v in zip(op.ins.operands, op.args)
                  if k in ("rd", "ra", "rb")}
     read_regs = {v for op in unit.ops for v in op.reads}
@@ -25,3 +28,7 @@ def check(unit: Unit):
             yield unit.warning("W0102", f"state register '{r.name}' is never used", r.span)
         elif r.kind == "param" and r.index not in read_regs:
             yield unit.warning("W0103", f"parameter '{r.name}' is never read", r.span)
+    for p in unit.outputs:
+        if p.index not in sent_ports:
+            yield unit.warning("W0104", f"output port '{p.name}' is never sent on", p.span,
+                               "remove it, or send on it with send(port, value)")
