@@ -41,6 +41,9 @@ CLI_CODES = {
 }
 
 
+MAX_READ_BYTES = 16 << 20      # refuse to slurp huge files (the front end's limit is lower)
+
+
 class UserError(Exception):
     """Raised inside a command: carries diagnostics, exit status 1."""
 
@@ -97,6 +100,9 @@ def _os_message(e: OSError) -> str:
 def read_source(path: str) -> str:
     """Read a source file, reporting a missing/unreadable file or directory as E0910."""
     try:
+        size = Path(path).stat().st_size
+        if size > MAX_READ_BYTES:
+            raise fail("E0910", f"{path}: {size} bytes is too large for a source file")
         text = Path(path).read_text(encoding="utf-8")
     except IsADirectoryError:
         raise fail("E0910", f"{path}: is a directory, not a source file") from None
