@@ -3,7 +3,7 @@ of random expressions against a Python model of the language's integer semantics
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from uc_eval import run
 
@@ -133,18 +133,18 @@ CALL2 = ["min", "max", "sat_add", "sat_sub", "mod_add", "mod_mul"]
 
 
 @st.composite
-def exprs(draw, depth=0):
+def exprs(draw, depth=0, names=("a", "b", "c", "p")):
     """(source text, model function of the variable values, is_constant)."""
     if depth >= 3 or draw(st.integers(0, 3)) == 0:
         if draw(st.booleans()):
-            v = draw(st.sampled_from(list(VARS) + ["p"]))
+            v = draw(st.sampled_from(list(names)))
             return v, (lambda env, v=v: env[v]), False
         k = draw(st.one_of(st.integers(-40, 40), st.integers(LO, HI)))
         return f"({k})", (lambda env, k=k: k), True
     kind = draw(st.integers(0, 4))
     if kind == 0:
         op = draw(st.sampled_from(["-", "~", "!"]))
-        s, f, c = draw(exprs(depth + 1))
+        s, f, c = draw(exprs(depth + 1, names))
         if c:
             g = {"-": lambda x: -x, "~": lambda x: ~x, "!": lambda x: int(x == 0)}[op]
         else:
@@ -154,7 +154,7 @@ def exprs(draw, depth=0):
     if kind == 1:
         n = draw(st.integers(0, 23))
         op = draw(st.sampled_from(["<<", ">>"]))
-        s, f, c = draw(exprs(depth + 1))
+        s, f, c = draw(exprs(depth + 1, names))
         if op == "<<":
             g = (lambda x: x << n) if c else (lambda x: wrap(x << n))
         else:
@@ -162,7 +162,7 @@ def exprs(draw, depth=0):
         return f"({s} {op} {n})", (lambda env: g(f(env))), c
     if kind == 2:
         name = draw(st.sampled_from(CALL2))
-        (s1, f1, c1), (s2, f2, c2) = draw(exprs(depth + 1)), draw(exprs(depth + 1))
+        (s1, f1, c1), (s2, f2, c2) = draw(exprs(depth + 1, names)), draw(exprs(depth + 1, names))
         g = {"min": min, "max": max, "sat_add": lambda x, y: sat(x + y),
              "sat_sub": lambda x, y: sat(x - y), "mod_add": lambda x, y: wrap(x + y),
              "mod_mul": lambda x, y: wrap(x * y)}[name]
@@ -171,7 +171,7 @@ def exprs(draw, depth=0):
         name = draw(st.sampled_from(["mulsh", "mulshr", "shr_round", "abs", "zext",
                                      "sext"]))
         n = draw(st.integers(1, 20))
-        (s1, f1, c1), (s2, f2, c2) = draw(exprs(depth + 1)), draw(exprs(depth + 1))
+        (s1, f1, c1), (s2, f2, c2) = draw(exprs(depth + 1, names)), draw(exprs(depth + 1, names))
         if name == "mulsh":
             return (f"mulsh({s1}, {s2}, {n})",
                     lambda env: sat((f1(env) * f2(env)) >> n), c1 and c2)
@@ -189,7 +189,7 @@ def exprs(draw, depth=0):
                 lambda env: ((f1(env) & ((1 << n) - 1)) ^ (1 << (n - 1))) - (1 << (n - 1)),
                 c1)
     op = draw(st.sampled_from(BIN))
-    (s1, f1, c1), (s2, f2, c2) = draw(exprs(depth + 1)), draw(exprs(depth + 1))
+    (s1, f1, c1), (s2, f2, c2) = draw(exprs(depth + 1, names)), draw(exprs(depth + 1, names))
     c = c1 and c2
     ops = {"+": lambda x, y: x + y, "-": lambda x, y: x - y, "*": lambda x, y: x * y,
            "&": lambda x, y: x & y, "|": lambda x, y: x | y, "^": lambda x, y: x ^ y,
@@ -235,6 +235,38 @@ def test_random_expressions_match_the_model(e, vals, as_condition):
         want = 1 if want else 2
     if not LO <= want <= HI:
         return          # a folded constant result the compiler would have rejected
+    got = run(lp, P, {k: env[k] for k in "abc"}, {"p": env["p"]})[0]
+    assert got["r"] == want, src
+    assert [got[k] for k in "abc"] == [env[k] for k in "abc"], "an input was clobbered"
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@given(exprs(names=("u", "v", "a")), exprs(), exprs(),
+       st.lists(st.integers(LO, HI), min_size=4, max_size=4), st.booleans())
+def test_random_inline_fn_calls_match_the_model(body, arg1, arg2, vals, assign):
+    (tb, fb, _), (t1, f1, c1), (t2, f2, c2) = body, arg1, arg2
+    # a constant argument binds the parameter as a constant: the body then folds
+    # exactly (a constant expression), which this model does not follow
+    assume(not c2 and (assign or not c1))
+    env = dict(zip(["a", "b", "c", "p"], vals))
+    extra = "    u = u + 1\n" if assign else ""
+    src = ("in p\nstate a: i24\nstate b: i24\nstate c: i24\nstate r: i24\n"
+           f"inline fn f(u, v) {{\n{extra}    let w = {tb}\n    return w\n}}\n"
+           f"r = f({t1}, {t2})\n")
+    try:
+        lp = lower(src)
+    except DiagnosticError as ex:
+        assert {d.code for d in ex.diagnostics} <= {"E0307", "E0402"}, src
+        return
+    try:
+        u, v = f1(env), f2(env)
+        if assign:
+            u = wrap(u + 1)
+        want = fb({"u": u, "v": v, "a": env["a"]})
+    except (ValueError, OverflowError):
+        return
+    if not (LO <= u <= HI and LO <= v <= HI and LO <= want <= HI):
+        return
     got = run(lp, P, {k: env[k] for k in "abc"}, {"p": env["p"]})[0]
     assert got["r"] == want, src
     assert [got[k] for k in "abc"] == [env[k] for k in "abc"], "an input was clobbered"

@@ -25,13 +25,16 @@ class StmtMixin:
 
     def guarded(self, s: A.Stmt) -> None:
         before = set(self.ra.owner)
+        mark = len(self.body)
         try:
             self.lower_stmt(s)
         except Silent:
-            pass
+            del self.body[mark:]        # drop partial code: no cascades (E0305, E0701)
         except DiagnosticError as e:
+            del self.body[mark:]
             self.report(e)
         except RecursionError:
+            del self.body[mark:]
             self.report(err("E0103", "statement nested too deeply", s.span))
         finally:
             for r in list(self.ra.owner):
