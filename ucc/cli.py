@@ -285,9 +285,11 @@ def lint(files, werror, chip, diag_format):
               help="Write the source here ('-' = stdout, the default).")
 @click.option("--chip", metavar="FILE_OR_NAME", default=None,
               help="Chip profile to decode with. Default: the profile the object names.")
+@click.option("-a", "--annotate", is_flag=True,
+              help="Add each word's source file:line and text as a comment.")
 @diag_format_option
 @guarded
-def disasm(obj_path, output, chip, diag_format):
+def disasm(obj_path, output, chip, annotate, diag_format):
     """Disassemble an object into .uc source that compiles back to identical words."""
     from .backend.disasm import disassemble
     from .backend.objfile import load
@@ -295,7 +297,7 @@ def disasm(obj_path, output, chip, diag_format):
         raise fail("E0910", f"{obj_path}: is a directory, not an object file")
     obj = load(obj_path)
     profile = load_chip(chip or obj.profile)
-    write_output(output, disassemble(obj, profile, obj_path))
+    write_output(output, disassemble(obj, profile, obj_path, annotate=annotate))
 
 
 # ------------------------------------------------------------------ new

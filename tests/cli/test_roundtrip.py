@@ -33,10 +33,11 @@ def test_program_lints_clean(path):
     assert warnings == [], "ucc lint must be clean on every program under programs/"
 
 
+@pytest.mark.parametrize("annotate", [False, True], ids=["plain", "annotated"])
 @pytest.mark.parametrize("path", PROGRAMS, ids=IDS)
-def test_program_roundtrips(path, tmp_path):
+def test_program_roundtrips(path, annotate, tmp_path):
     obj = frontend.compile_file(str(path), P)
-    text = disassemble(obj, P, str(path))
+    text = disassemble(obj, P, str(path), annotate=annotate)
     again_path = tmp_path / (path.stem + ".dis.uc")
     again_path.write_text(text)
     SOURCES.add(str(again_path), text)

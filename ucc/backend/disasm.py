@@ -134,7 +134,10 @@ def type_str(lo: int, hi: int, profile: Profile) -> str:
     return f"{lo}..{hi}"
 
 
-def disassemble(obj: Object, profile: Profile, where: str = "<object>") -> str:
+def disassemble(obj: Object, profile: Profile, where: str = "<object>",
+                annotate: bool = False) -> str:
+    """``.uc`` source for ``obj``; ``annotate`` adds each word's source line as a
+    comment (from the object's source map)."""
     decoded = decode_all(obj, profile, where)
     names = make_names(obj, decoded)
     out = [f"// disassembled from {where} ({len(obj.words)} words, chip profile "
@@ -163,9 +166,21 @@ def disassemble(obj: Object, profile: Profile, where: str = "<object>") -> str:
     for addr, (ins, vals) in enumerate(decoded):
         if addr in names.labels:
             out.append(f"{names.labels[addr]}:")
-        out.append(f"    {format_instr(ins, vals, names)}")
+        line = f"    {format_instr(ins, vals, names)}"
+        if annotate:
+            line = f"{line:<32}{_source_comment(obj, addr)}".rstrip()
+        out.append(line)
     if len(decoded) in names.labels:
         out.append(f"{names.labels[len(decoded)]}:")
     if not decoded or decoded[-1][0].klass != "end":
         out.append("// note: the object does not end with 'end'; compiling this appends one")
     return "\n".join(out) + "\n"
+
+
+def _source_comment(obj: Object, addr: int) -> str:
+    loc = obj.source_map[addr] if addr < len(obj.source_map) else None
+    if loc is None:
+        return ""
+    text = obj.lines.get(loc.file, {}).get(loc.line, "")
+    text = " ".join(str(text).split())
+    return f"// {loc.file}:{loc.line}" + (f"  {text}" if text else "")
