@@ -306,7 +306,8 @@ _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 @main.command()
 @click.argument("name")
-@click.option("-o", "--output", metavar="PATH", help="Where to write. Default: NAME.uc")
+@click.option("-o", "--output", metavar="PATH",
+              help="File (or folder) to write. Default: NAME.uc")
 @click.option("--force", is_flag=True, help="Overwrite an existing file.")
 @diag_format_option
 @guarded
@@ -319,6 +320,8 @@ def new(name, output, force, diag_format):
                    "use letters, digits and '_', not starting with a digit, and not a "
                    "keyword or mnemonic")
     path = output or f"{name}.uc"
+    if Path(path).is_dir():
+        path = str(Path(path) / f"{name}.uc")
     if Path(path).exists() and not force:
         raise fail("E0914", f"{path}: already exists", "pass --force to overwrite it")
     write_output(path, starter_program(name))

@@ -186,3 +186,8 @@ def test_lint_allow_comment(tmp_path):
     assert r.exit_code == 0, r.output
     f.write_text("in x: -8..8\nout o\nsend(o, x >> 1)\nend\n")
     assert run_cli(["lint", "--werror", str(f)]).exit_code == 1
+
+
+def test_new_into_a_folder(tmp_path):
+    r = run_cli(["new", "cell", "-o", str(tmp_path)])
+    assert r.exit_code == 0 and (tmp_path / "cell.uc").exists()
