@@ -270,3 +270,23 @@ def test_random_inline_fn_calls_match_the_model(body, arg1, arg2, vals, assign):
     got = run(lp, P, {k: env[k] for k in "abc"}, {"p": env["p"]})[0]
     assert got["r"] == want, src
     assert [got[k] for k in "abc"] == [env[k] for k in "abc"], "an input was clobbered"
+
+
+def test_arguments_are_values_even_when_the_body_writes_state():
+    src = ("state x: i24 = 7\nstate y: i24\ninline fn f(v) {\n    x = 5\n    return v\n}\n"
+           "inline fn g(v) {\n    let t = f(1)\n    return v + t - 1\n}\n"
+           "y = f(x)\n")
+    assert run(lower(src), P)[0] == {"x": 5, "y": 7}
+    src2 = src.replace("y = f(x)", "x = 7\ny = g(x)")
+    assert run(lower(src2), P)[0] == {"x": 5, "y": 7}
+    # a pure body aliases the caller's register: no copy
+    lp = lower("state x: i24\nstate y: i24\ninline fn h(v) {\n return v + 1\n}\ny = h(x)\n")
+    assert [i.mnemonic for i in instrs(lp)] == ["addi", "end"]
+
+
+def test_operands_are_evaluated_left_to_right():
+    src = ("state x: i24 = 7\nstate y: i24\ninline fn f(v) {\n    x = 5\n    return v\n}\n"
+           "y = x * 10 + f(1)\n")
+    assert run(lower(src), P)[0] == {"x": 5, "y": 71}
+    src = src.replace("y = x * 10 + f(1)", "y = f(1) + x * 10")
+    assert run(lower(src), P)[0] == {"x": 5, "y": 51}

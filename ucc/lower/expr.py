@@ -72,6 +72,29 @@ class ExprMixin:
                                f"profile has r0..r{self.profile.registers - 1}", e.span)
         return s
 
+    def pair(self, left: A.Expr, right: A.Expr) -> tuple[int, bool, int, bool]:
+        """Evaluate two operands left to right.  If evaluating the right one may write
+        registers (an inline fn with side effects), the left value is copied first."""
+        a, ao = self.value(left)
+        if not ao and self.has_side_effects(right):
+            t = self.ra.alloc(left.span, "a saved operand")
+            self.emit("mov", [t, a], left.span)
+            a, ao = t, True
+        b, bo = self.value(right)
+        return a, ao, b, bo
+
+    def has_side_effects(self, e: A.Expr) -> bool:
+        if isinstance(e, A.Call):
+            s = self.scopes.lookup(e.name)
+            if s is not None and s.kind == "fn" and self.writes_outside(s.decl):
+                return True
+            return any(self.has_side_effects(a) for a in e.args)
+        if isinstance(e, A.Unary):
+            return self.has_side_effects(e.operand)
+        if isinstance(e, A.Binary):
+            return self.has_side_effects(e.left) or self.has_side_effects(e.right)
+        return False
+
     # ---------------------------------------------------------------- values
     def value(self, e: A.Expr, dest: int | None = None) -> tuple[int, bool]:
         """Evaluate ``e`` into a register (``dest`` if given).  Returns (register, owned):
@@ -145,8 +168,7 @@ class ExprMixin:
                     r = self.target(dest, e)
                     self.emit(imm, [r, a, v], e.span, flags)
                     return r, dest is None
-        a, ao = self.value(left)
-        b, bo = self.value(right)
+        a, ao, b, bo = self.pair(left, right)
         self.release(a, ao)
         self.release(b, bo)
         r = self.target(dest, e)
@@ -164,8 +186,7 @@ class ExprMixin:
                 self.emit("slti", [r, a, v], e.span)
                 return r, dest is None
         mn, swap = SETCC[e.op]
-        a, ao = self.value(e.left)
-        b, bo = self.value(e.right)
+        a, ao, b, bo = self.pair(e.left, e.right)
         self.release(a, ao)
         self.release(b, bo)
         r = self.target(dest, e)
@@ -237,8 +258,7 @@ class ExprMixin:
                 self.emit(ZERO_BRANCH[op], [a, label], e.span)
                 return
             mn, swap = BRANCH[op]
-            a, ao = self.value(left)
-            b, bo = self.value(right)
+            a, ao, b, bo = self.pair(left, right)
             self.release(a, ao)
             self.release(b, bo)
             self.emit(mn, [b, a, label] if swap else [a, b, label], e.span)
@@ -277,8 +297,7 @@ class ExprMixin:
         args = e.args
         if e.name in ("mulsh", "mulshr"):
             sh = self.sh_const(args[2], f"the shift of {e.name}")
-            a, ao = self.value(args[0])
-            b, bo = self.value(args[1])
+            a, ao, b, bo = self.pair(args[0], args[1])
             self.release(a, ao)
             self.release(b, bo)
             r = self.target(dest, e)
@@ -314,8 +333,7 @@ class ExprMixin:
             r = self.target(dest, e)
             self.emit(mn, [r, a], e.span)
             return r, dest is None
-        a, ao = self.value(args[0])
-        b, bo = self.value(args[1])
+        a, ao, b, bo = self.pair(args[0], args[1])
         self.release(a, ao)
         self.release(b, bo)
         r = self.target(dest, e)

@@ -242,7 +242,9 @@ class StmtMixin:
                     continue
                 if isinstance(arg, A.Name):
                     sym = self.name_sym(arg)
-                    if sym.kind in ("state", "param", "let", "reg", "in"):
+                    safe = ("param", "in") if self.writes_outside(fn) else \
+                        ("state", "param", "let", "reg", "in")
+                    if sym.kind in safe:
                         # read-only alias of the caller's register or port
                         kind = "param" if sym.kind == "let" else sym.kind
                         bindings[pname] = dataclasses.replace(sym, name=pname, kind=kind)
@@ -281,6 +283,54 @@ class StmtMixin:
                 self.ra.lets.pop(keep, None)
             self.scopes.frames.pop()
         return result
+
+    def writes_outside(self, fn: A.FnDecl, _seen: frozenset = frozenset()) -> bool:
+        """Whether the body may write a register that is not its own (a state, a raw rN,
+        or anything through another inline fn): then a parameter must not alias the
+        caller's register, or it would see the write (arguments are values)."""
+        local = {p for p, _ in fn.params}
+        found = False
+
+        def expr_calls(e) -> bool:
+            if isinstance(e, A.Call):
+                sym = self.scopes.globals.get(e.name)
+                if sym is not None and sym.kind == "fn" and sym.decl is not fn and \
+                        fn.name not in _seen and \
+                        self.writes_outside(sym.decl, _seen | {fn.name}):
+                    return True
+                return any(expr_calls(a) for a in e.args)
+            if isinstance(e, A.Unary):
+                return expr_calls(e.operand)
+            if isinstance(e, A.Binary):
+                return expr_calls(e.left) or expr_calls(e.right)
+            return False
+
+        def walk(stmts):
+            nonlocal found
+            for s in stmts:
+                if isinstance(s, A.Let):
+                    found = found or expr_calls(s.value)
+                    local.add(s.name)
+                elif isinstance(s, A.Assign):
+                    found = found or s.name not in local or expr_calls(s.value)
+                elif isinstance(s, A.Raw):
+                    ins = self.isa.get(s.mnemonic)
+                    if ins is not None and ins.operands[:1] == ("rd",) and s.operands and \
+                            not (isinstance(s.operands[0], A.Name) and
+                                 s.operands[0].id in local):
+                        found = True
+                elif isinstance(s, A.CallStmt):
+                    found = found or expr_calls(s.call)
+                elif isinstance(s, A.Return):
+                    found = found or expr_calls(s.value)
+                elif isinstance(s, A.If):
+                    for c, b in s.arms:
+                        found = found or expr_calls(c)
+                        walk(b.stmts)
+                    if s.orelse is not None:
+                        walk(s.orelse.stmts)
+        walk(fn.body.stmts)
+        return found
 
     def assigned_in(self, fn: A.FnDecl) -> set[str]:
         out: set[str] = set()
