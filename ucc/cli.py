@@ -37,6 +37,7 @@ CLI_CODES = {
     "E0912": "unusable chip profile",
     "E0913": "bad program name for `ucc new`",
     "E0914": "output file exists",
+    "E0915": "unknown diagnostic code for `ucc explain`",
     "E0999": "internal error (a bug in ucc: please report it)",
 }
 
@@ -353,6 +354,48 @@ def isa(write, output, check, chip, diag_format):
     write_output(target, text)
     if target != "-":
         click.echo(f"wrote {target}", err=True)
+
+
+# ------------------------------------------------------------------ explain
+def explain_text(code: str, doc: str) -> str | None:
+    """The documentation of one diagnostic code from docs/diagnostics.md: its row of a
+    code table and/or its ``### CODE`` section."""
+    lines = doc.splitlines()
+    parts = []
+    for line in lines:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 2 and cells[0] == code:
+            parts.append(f"{code}: " + " — ".join(c.replace("`", "") for c in cells[1:]))
+            break
+    for i, line in enumerate(lines):
+        if re.match(rf"### {code}\b", line):
+            end = next((j for j in range(i + 1, len(lines))
+                        if lines[j].startswith("## ") or lines[j].startswith("### ")),
+                       len(lines))
+            parts.append("\n".join(lines[i:end]).strip())
+            break
+    return "\n\n".join(parts) + "\n" if parts else None
+
+
+@main.command()
+@click.argument("code")
+@diag_format_option
+@guarded
+def explain(code, diag_format):
+    """Explain a diagnostic code (E0xxx or W0xxx) from docs/diagnostics.md."""
+    from .docgen import REPO_ROOT
+    code = code.upper()
+    path = REPO_ROOT / "docs" / "diagnostics.md"
+    try:
+        doc = path.read_text(encoding="utf-8")
+    except OSError:
+        raise fail("E0910", f"{path}: cannot read the diagnostics reference") from None
+    text = explain_text(code, doc)
+    if text is None:
+        known = sorted(set(re.findall(r"\b([EW]\d{4})\b", doc)))
+        from .diag import did_you_mean
+        raise fail("E0915", f"no diagnostic code '{code}'", did_you_mean(code, known))
+    click.echo(text, nl=False)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -191,3 +191,19 @@ def test_lint_allow_comment(tmp_path):
 def test_new_into_a_folder(tmp_path):
     r = run_cli(["new", "cell", "-o", str(tmp_path)])
     assert r.exit_code == 0 and (tmp_path / "cell.uc").exists()
+
+
+def test_explain():
+    r = run_cli(["explain", "W0301"])
+    assert r.exit_code == 0 and "shr_floor" in r.stdout
+    r = run_cli(["explain", "e0501"])
+    assert r.exit_code == 0 and "division" in r.stdout
+    r = run_cli(["explain", "W0999"])
+    assert r.exit_code == 1 and "E0915" in r.stderr
+
+
+def test_every_lint_and_cli_code_is_explained():
+    from ucc.cli import CLI_CODES
+    from ucc.lint import CODES
+    for code in list(CODES) + list(CLI_CODES):
+        assert run_cli(["explain", code]).exit_code == 0, code

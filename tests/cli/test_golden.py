@@ -4,7 +4,7 @@ import pytest
 
 from golden import run_golden
 
-HELP = ["compile", "lint", "disasm", "new", "isa"]
+HELP = ["compile", "lint", "disasm", "new", "isa", "explain"]
 
 
 @pytest.mark.parametrize("cmd", HELP)
