@@ -137,6 +137,10 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
                 if key not in seen:
                     seen.add(key)
                     out.append(d)
+            out.sort(key=lambda d: (d.span is not None, d.span is not None and
+                                    d.span.file != path, d.span.file if d.span else "",
+                                    d.span.line if d.span else 0,
+                                    d.span.col if d.span else 0))
             raise DiagnosticError(out)
         name = self.neuron_name[0] if self.neuron_name else \
             os.path.splitext(os.path.basename(path))[0]
