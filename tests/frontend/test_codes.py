@@ -63,3 +63,35 @@ def test_e0105_huge(tmp_path):
     big.write_text("// " + "x" * MAX_SOURCE_BYTES + "\n")
     assert _codes(big) == ["E0105"]
     assert _codes(tmp_path / "s.uc", "end\n" * (MAX_SOURCE_BYTES // 4 + 1)) == ["E0105"]
+
+
+EXAMPLE = re.compile(r"^### (E\d{4})(?:(?!^### ).)*?Example \(`tests/cases/([^`]+)`\):"
+                     r"\n\n```\n(.*?)\n```", re.M | re.S)
+
+
+def _render_example(code: str, name: str) -> str:
+    from ucc.diag import render
+    try:
+        lower_file(str(ROOT / "tests" / "cases" / name), default_profile())
+    except DiagnosticError as e:
+        d = next(d for d in e.diagnostics if d.code == code)
+        return render(d).replace(str(ROOT) + "/", "")
+    raise AssertionError(f"{name} compiles")
+
+
+def test_documented_examples_are_current():
+    """Each 'Example (tests/cases/...)' block is what the compiler prints today.
+    UCC_UPDATE_DOCS=1 rewrites the blocks."""
+    import os
+    path = ROOT / "docs" / "diagnostics.md"
+    doc = path.read_text(encoding="utf-8")
+    found = EXAMPLE.findall(doc)
+    assert len(found) >= len(CODES) - len(NOT_IN_CORPUS)
+    if os.environ.get("UCC_UPDATE_DOCS"):
+        def sub(m):
+            new = _render_example(m.group(1), m.group(2))
+            return m.group(0).replace(m.group(3), new)
+        path.write_text(EXAMPLE.sub(sub, doc), encoding="utf-8")
+        return
+    for code, name, block in found:
+        assert _render_example(code, name) == block, f"{code} in docs/diagnostics.md"
