@@ -31,3 +31,14 @@ def test_lint_case(path):
 def test_every_code_has_a_case():
     covered = {code for p in CASES for _, code in expected(p)}
     assert covered == set(CODES)
+
+
+def test_documented_lint_example_is_current():
+    """The warning shown in docs/diagnostics.md is what lint prints today."""
+    from golden import run_cli
+    doc = (ROOT / "docs" / "diagnostics.md").read_text(encoding="utf-8")
+    shown = [line for line in doc.splitlines() if line.startswith("warning[W")]
+    assert shown
+    out = run_cli(["lint", "tests/cli/inputs/warn_lint.uc"]).stdout
+    for line in shown:
+        assert line in out, line
