@@ -22,3 +22,14 @@ def test_isa_md_follows_the_profile():
     narrow = load_profile(Path(__file__).parent / "profiles" / "narrow.toml")
     text = generate(narrow)
     assert "28-bit words" in text and "`0x01`[27:22] rd[21:19] ra[18:16] rb[15:13]" in text
+
+
+def test_profile_md_explains_every_key_in_its_section():
+    from ucc.profile import default_profile
+    text = (ISA_MD.parent / "profile.md").read_text(encoding="utf-8")
+    public, assumed = text.split("## `[assumed]`")
+    p = default_profile()
+    for key in p.public_keys():
+        assert f"| `{key}` |" in public, key
+    for key in p.assumed_keys():
+        assert f"| `{key}` |" in assumed, key
