@@ -41,7 +41,8 @@ TOKENS = (["neuron", "in", "out", "state", "param", "const", "inline", "fn", "le
            "fx", "send", "trace", "mulshr", "recip12", "clamp", "0", "1", "-1", "0x7f",
            "99999999", "9.8", "1e5", "0b12", "\"lib/fixed.uc\"", "\"nope.uc\"", "i24",
            "include \"../../programs/lib/fixed.uc\"\n", "include \"inc/helpers.uc\"\n",
-           "include \"inc/has_state.uc\"\n", "twice", "div12", "sin12",
+           "include \"inc/has_state.uc\"\n", "include \"a\x00\"", "include \"\"",
+           "twice", "div12", "sin12",
            "u3", "..", ":", "=", "==", "(", ")", "{", "}", ",", ";", "\n", "\n", "\n",
            "+", "-", "*", "/", "%", "<<", ">>", "&", "|", "^", "~", "!", "&&", "||", "<",
            ">", "<=", ">=", "!=", "lbl", "lbl:", "//c", "/*", "*/", " ", "\t", "$", "\x00"]
@@ -100,7 +101,8 @@ def test_pathological_inputs():
                  "const A = fx(1e999999999, 12)", "const A = 1 << 99999999999",
                  "const A = 2\nconst B = A" + " * A" * 150,
                  "if x {" * 300, "{" * 10000, "}" * 10000, "\"" * 1000, "/*" * 1000,
-                 "\x00\x01\x02", "\ufeffend", "end\r\nend\rend", "\u2028x = 1",
+                 "\x00\x01\x02", "\ufeffend", 'include "a\x00b"', 'include "/"',
+                 'include "' + "a/" * 3000 + '"', 'include "/dev/zero"', "end\r\nend\rend", "\u2028x = 1",
                  "state x: i24\n" + "x = x + 1\n" * 3000]:
         check(text)
 

@@ -147,9 +147,16 @@ class DeclMixin:
 
     # ---------------------------------------------------------------- include
     def include(self, d: A.Include) -> None:
+        if not d.path or any(ord(c) < 32 for c in d.path):
+            raise err("E0601", f"cannot include {d.path!r}: not a valid file name",
+                      d.path_span)
         base = os.path.dirname(d.span.file)
         path = os.path.normpath(os.path.join(base, d.path))
-        key = os.path.realpath(path)
+        try:
+            key = os.path.realpath(path)
+        except (OSError, ValueError):
+            raise err("E0601", f"cannot include '{d.path}': not a valid file name",
+                      d.path_span) from None
         if key in self.include_stack:
             chain = " -> ".join(os.path.basename(p) for p in
                                 self.include_stack[self.include_stack.index(key):] + [key])
@@ -158,7 +165,8 @@ class DeclMixin:
         if key in self.included:
             return                                # each file is included once
         if not os.path.isfile(path):
-            raise err("E0601", f"cannot include '{d.path}': no such file", d.path_span,
+            what = "not a file" if os.path.exists(path) else "no such file"
+            raise err("E0601", f"cannot include '{d.path}': {what}", d.path_span,
                       f"looked for {path} (include paths are relative to the including "
                       f"file)")
         if len(self.include_stack) > 32:
