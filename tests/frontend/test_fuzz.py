@@ -138,3 +138,13 @@ def test_other_profile_limits_come_from_the_profile(tmp_path):
             compile_file(HOST, small, seed)
         except DiagnosticError as e:
             assert all(d.code != "E0001" for d in e.diagnostics)
+
+
+def test_exponential_inline_expansion_stops():
+    src = "state x: i24\ninline fn f0(v) { return v + 1 }\n" + "".join(
+        f"inline fn f{i}(v) {{ return f{i - 1}(v) + f{i - 1}(v) }}\n" for i in range(1, 31))
+    try:
+        lower_file(HOST, P, src + "x = f30(x)\nx = f30(x)\n")
+        raise AssertionError("compiled")
+    except DiagnosticError as e:
+        assert {d.code for d in e.diagnostics} == {"E0401"}

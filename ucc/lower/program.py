@@ -52,12 +52,16 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
         self.nlabels = 0
         self.expansions = 0
         self.expanded: set[str] = set()
+        self.side_effects: dict[str, bool] = {}
+        self.max_body = 8 * profile.program_words + 4096
         self.ra: RegAlloc | None = None
 
     # ---------------------------------------------------------------- plumbing
     def report(self, e: DiagnosticError) -> None:
         notes = [f"in inline fn '{f.fn}' expanded at {f.call_span}"
                  for f in reversed(self.scopes.frames) if f.fn and f.call_span]
+        if len(notes) > 4:
+            notes = notes[:3] + [f"... ({len(notes) - 3} more enclosing expansions)"]
         for d in e.diagnostics:
             key = (d.code, d.message, d.span)
             if key in self._seen:
@@ -68,6 +72,11 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
             self.diags.append(d)
 
     def emit(self, mnemonic: str, args: list, span: Span | None, flags=()) -> None:
+        if len(self.body) > self.max_body:
+            raise err("E0401", f"program too long: lowering stopped after {self.max_body} "
+                               f"words; the {self.profile.name} profile allows "
+                               f"{self.profile.program_words}", span,
+                      "inline functions expanded at many calls multiply the program")
         self.body.append(MInstr(mnemonic, list(args), span, tuple(flags)))
 
     def new_label(self) -> str:

@@ -288,6 +288,9 @@ class StmtMixin:
         """Whether the body may write a register that is not its own (a state, a raw rN,
         or anything through another inline fn): then a parameter must not alias the
         caller's register, or it would see the write (arguments are values)."""
+        if fn.name in self.side_effects:
+            return self.side_effects[fn.name]
+        self.side_effects[fn.name] = True          # conservative while computing (cycles)
         local = {p for p, _ in fn.params}
         found = False
 
@@ -330,6 +333,7 @@ class StmtMixin:
                     if s.orelse is not None:
                         walk(s.orelse.stmts)
         walk(fn.body.stmts)
+        self.side_effects[fn.name] = found
         return found
 
     def assigned_in(self, fn: A.FnDecl) -> set[str]:
