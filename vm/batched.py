@@ -34,10 +34,11 @@ class BatchedEngine:
         self.prof = p
         plo, phi = p.srange(p.payload_bits)
         self.plo, self.phi = plo, phi
-        self.writes = {}
+        self.writes, self.traced = {}, {}
         for name, ps in state.pops.items():
             w = sorted({op.rd for op in ps.prog.ops if op.klass in (ALU, READ)})
             self.writes[name] = w
+            self.traced[name] = any(op.klass == TRACE for op in ps.prog.ops)
         self.seeds_u64 = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds],
                                   dtype=np.uint64)
         self.skipped = 0
@@ -52,12 +53,13 @@ class BatchedEngine:
                 self.skipped += 1
                 continue
             if self.skip_idle and zero_in[name]:
-                before = ps.regs[self.writes[name]].copy()
-                tr0 = ps.traces.copy()
+                w = self.writes[name]
+                before = ps.regs[w].copy()
+                tr0 = ps.traces.copy() if self.traced[name] else None
                 ov0 = int(ps.ovf.sum()) + int(ps.trace_clips.sum())
                 self.run_pop(ps)
-                ps.idle = (not ps.sent.any() and np.array_equal(before, ps.regs[self.writes[name]])
-                           and np.array_equal(tr0, ps.traces)
+                ps.idle = (not ps.sent.any() and np.array_equal(before, ps.regs[w])
+                           and (tr0 is None or np.array_equal(tr0, ps.traces))
                            and ov0 == int(ps.ovf.sum()) + int(ps.trace_clips.sum()))
             else:
                 ps.idle = False
@@ -66,15 +68,22 @@ class BatchedEngine:
         st.step += 1
 
     def deliver(self) -> dict[str, bool]:
+        """Accumulate this step's input per (population, port); returns, per population,
+        whether all of its input is zero."""
         st, prof = self.st, self.prof
-        total = {}
+        total: dict[tuple[str, int], np.ndarray] = {}
+
+        def add(key, arr):
+            cur = total.get(key)
+            total[key] = arr if cur is None else cur + arr
+
         for name, ps in st.pops.items():
             if ps.has_pending:
-                total[name] = ps.pending.copy()
+                for k in range(ps.pending.shape[0]):
+                    if ps.pending[k].any():
+                        add((name, k), ps.pending[k].copy())
                 ps.pending[...] = 0
                 ps.has_pending = False
-            else:
-                total[name] = None
         for cs in st.conns:
             c = cs.conn
             pre = st.pops[c.pre]
@@ -84,31 +93,31 @@ class BatchedEngine:
             payload = np.where(sent, pre.dout[c.pre_port], 0)          # (A, P)
             if c.plastic:
                 contrib = np.einsum("aqp,ap->aq", cs.W, payload)
+            elif cs.exact_f64:
+                contrib = (payload.astype(np.float64) @ cs.Wt).astype(I64)
             else:
-                contrib = (payload.astype(np.float64) @ cs.Wt).astype(I64) if cs.exact_f64 \
-                    else payload @ cs.W.T
-            post = st.pops[c.post]
-            if total[c.post] is None:
-                total[c.post] = np.zeros_like(post.acc)
-            total[c.post][c.post_port] += contrib
+                contrib = payload @ cs.W.T
+            add((c.post, c.post_port), contrib)
         zero = {}
         sat = prof.accumulator == "saturate"
         for name, ps in st.pops.items():
-            t = total[name]
-            if t is None:
-                if not ps.acc_zero:
-                    ps.acc[...] = 0
-                    ps.acc_zero = True
-                zero[name] = True
-                continue
-            r = np.clip(t, self.plo, self.phi) if sat else \
-                ((t - self.plo) & ((1 << prof.payload_bits) - 1)) + self.plo
-            clipped = r != t
-            if clipped.any():
-                ps.acc_clips += clipped.sum(axis=2)
-            ps.acc[...] = r
-            ps.acc_zero = not r.any()
-            zero[name] = ps.acc_zero
+            for k in range(ps.acc.shape[0]):
+                t = total.get((name, k))
+                if t is None:
+                    if not ps.acc_zero[k]:
+                        ps.acc[k] = 0
+                        ps.acc_zero[k] = True
+                    continue
+                lo, hi = int(t.min()), int(t.max())
+                if lo < self.plo or hi > self.phi:
+                    r = np.clip(t, self.plo, self.phi) if sat else \
+                        ((t - self.plo) & ((1 << prof.payload_bits) - 1)) + self.plo
+                    ps.acc_clips[k] += (r != t).sum(axis=1)
+                    t = r
+                    lo, hi = int(t.min()), int(t.max())
+                ps.acc[k] = t
+                ps.acc_zero[k] = lo == 0 and hi == 0
+            zero[name] = bool(ps.acc_zero.all())
         return zero
 
     # ------------------------------------------------------------ programs
@@ -230,6 +239,13 @@ class BatchedEngine:
 
     # ------------------------------------------------------------ learning
     def learn(self) -> None:
+        """Evaluate every plastic connection's rules (tag first, then weight).
+
+        A rule is a function of (t, w, x0, y1..yT, uK).  When its last evaluation changed
+        nothing and none of the variables it reads has changed since (x0 all zero both
+        times), this evaluation would change nothing either, and it is skipped.  Terms
+        with a factor that is zero everywhere (x0 without spikes, a uK off this step, a
+        trace that is zero) are skipped too."""
         st, prof = self.st, self.prof
         step = st.step
         for cs in st.conns:
@@ -237,40 +253,98 @@ class BatchedEngine:
             if not c.plastic:
                 continue
             pre, post = st.pops[c.pre], st.pops[c.post]
-            A = st.agents
-            Q, P = c.mask.shape
-            val = {"x0": pre.dsent[c.pre_port].astype(I64)[:, None, :]}
-            for k in range(1, prof.traces + 1):
-                val[f"y{k}"] = post.traces[k - 1][:, :, None]
-            val["t"], val["w"] = cs.T, cs.W
+            x0 = pre.dsent[c.pre_port]
+            x0_any = bool(x0.any())
+            x0v = None
             ranges = {"t": prof.tag_range, "w": prof.weight_range}
+            arrays = {"t": cs.T, "w": cs.W}
+            versions = cs.__dict__.setdefault("versions", {"t": 0, "w": 0})
+            memo = cs.__dict__.setdefault("memo", {})
+            dense = bool(c.mask.all())
             for ri, rule in enumerate(c.learning.rules):
+                names = rule.variables()
+                ys = sorted(v for v in names if v[0] == "y")
+                key = (tuple(step % (1 << int(v[1:])) == 0 for v in sorted(names)
+                             if v[0] == "u"),
+                       x0_any if "x0" in names else None,
+                       versions["t"] if "t" in names else None,
+                       versions["w"] if "w" in names else None,
+                       versions["t"] if rule.target == "t" else versions["w"])
+                last = memo.get(ri)
+                if last is not None and last[0] == key and \
+                        ("x0" not in names or not x0_any) and \
+                        all(np.array_equal(last[1][v], post.traces[int(v[1:]) - 1]) for v in ys):
+                    continue
                 d = rule.denominator_bits
-                total = np.zeros((A, Q, P), dtype=I64)
+                total = None
                 for term in rule.terms:
-                    prod = int(term.coef * (1 << d))
+                    coef = int(term.coef * (1 << d))
                     arr = None
+                    zero = False
                     for v in term.vars:
                         if v[0] == "u":
-                            prod *= 1 if step % (1 << int(v[1:])) == 0 else 0
+                            zero |= step % (1 << int(v[1:])) != 0
+                            continue
+                        if v == "x0":
+                            if not x0_any:
+                                zero = True
+                                break
+                            if x0v is None:
+                                x0v = x0.astype(I64)[:, None, :]
+                            a = x0v
+                        elif v[0] == "y":
+                            a = post.traces[int(v[1:]) - 1][:, :, None]
+                            if not a.any():
+                                zero = True
+                                break
                         else:
-                            arr = val[v] if arr is None else arr * val[v]
-                    if prod:
-                        total += prod if arr is None else prod * arr
-                if c.learning.rounding == "stochastic":
-                    u = synapse_bits(self.seeds_u64[:, None, None], np.uint64(c.index),
-                                     np.uint64(ri), np.uint64(step),
-                                     np.arange(Q, dtype=np.uint64)[None, :, None],
-                                     np.arange(P, dtype=np.uint64)[None, None, :], d)
-                    delta = (total + u.astype(I64)) >> d
+                            a = arrays[v]
+                        arr = a if arr is None else arr * a
+                    if zero or coef == 0:
+                        continue
+                    if arr is None:
+                        part = np.int64(coef)
+                    elif coef == 1:
+                        part = arr
+                    elif coef == -1:
+                        part = -arr
+                    else:
+                        part = coef * arr
+                    total = part if total is None else total + part
+                if total is not None:
+                    if c.learning.rounding == "stochastic" and d:
+                        u = self._uniform(cs, ri, step, d)
+                        delta = (total + u) >> d
+                    elif d:
+                        delta = (total + (1 << (d - 1))) >> d
+                    else:
+                        delta = total
+                    changed = bool(np.any(delta))
                 else:
-                    delta = (total + ((1 << d) >> 1)) >> d
-                lo, hi = ranges[rule.target]
-                new = val[rule.target] + delta
-                clipped = ((new < lo) | (new > hi)) & c.mask
-                if clipped.any():
-                    cs.clips += clipped.sum(axis=(1, 2))
-                new = np.where(c.mask, np.clip(new, lo, hi), val[rule.target])
-                val[rule.target] = new
-            cs.T[...] = val["t"]
-            cs.W[...] = val["w"]
+                    changed = False
+                if changed:
+                    old = arrays[rule.target]
+                    new = old + delta
+                    lo, hi = ranges[rule.target]
+                    if int(new.min()) < lo or int(new.max()) > hi:
+                        clipped = (new < lo) | (new > hi)
+                        if not dense:
+                            clipped &= c.mask
+                        cs.clips += clipped.sum(axis=(1, 2))
+                        new = np.clip(new, lo, hi)
+                    if dense:
+                        old[...] = new
+                    else:
+                        old[...] = np.where(c.mask, new, old)
+                    versions[rule.target] += 1
+                key = key[:4] + (versions["t"] if rule.target == "t" else versions["w"],)
+                memo[ri] = None if changed else \
+                    (key, {v: post.traces[int(v[1:]) - 1].copy() for v in ys})
+
+    def _uniform(self, cs, ri: int, step: int, d: int) -> np.ndarray:
+        Q, P = cs.conn.mask.shape
+        u = synapse_bits(self.seeds_u64[:, None, None], np.uint64(cs.conn.index),
+                         np.uint64(ri), np.uint64(step),
+                         np.arange(Q, dtype=np.uint64)[None, :, None],
+                         np.arange(P, dtype=np.uint64)[None, None, :], d)
+        return u.astype(I64)

@@ -223,6 +223,13 @@ def _weights_list(y: Y, n: int, profile: Profile, what: str) -> list[int]:
     return [_weight(v, profile) for v in items]
 
 
+def _index_set(y: Y, pop: Population) -> list[int]:
+    idx = [v.integer(0, pop.size - 1) for v in y.items()]
+    if len(set(idx)) != len(idx):
+        raise y.err("E1122", "an index is listed twice")
+    return idx
+
+
 def _connection(y: Y, net: Network) -> Connection:
     f = y.fields(("from", "to", "type"), CONN_KEYS, "a connection mapping")
     pre, pre_port = _endpoint(f["from"], net, "out")
@@ -240,8 +247,8 @@ def _connection(y: Y, net: Network) -> Connection:
     W = np.zeros((post.size, pre.size), dtype=np.int64)
     M = np.zeros((post.size, pre.size), dtype=bool)
     for k in ("pre", "post"):
-        if k in f and ctype != "explicit":
-            raise f[k].err("E1105", f"'{k}' lists belong to type: explicit")
+        if k in f and ctype not in ("explicit", "dense"):
+            raise f[k].err("E1105", f"'{k}' lists belong to types dense and explicit")
     wy = f.get("weight")
     if ctype in ("one_to_one", "ring", "dense", "explicit") and wy is None:
         raise y.err("E1106", "missing key 'weight'")
@@ -262,16 +269,19 @@ def _connection(y: Y, net: Network) -> Connection:
         W[(idx + 1) % pre.size, idx] = w
         M[(idx + 1) % pre.size, idx] = True
     elif ctype == "dense":
+        # all pairs of the listed pre and post neurons (default: all of them)
+        pi = _index_set(f.get("pre"), pre) if "pre" in f else list(range(pre.size))
+        qi = _index_set(f.get("post"), post) if "post" in f else list(range(post.size))
         if wy.is_seq:
             rows = wy.items()
-            if len(rows) != post.size:
+            if len(rows) != len(qi):
                 raise wy.err("E1115", f"size mismatch: {len(rows)} rows, the matrix is "
-                                      f"(post, pre) = ({post.size}, {pre.size})")
-            for j, row in enumerate(rows):
-                W[j, :] = _weights_list(row, pre.size, prof, f"row {j} of '{post.name}'")
+                                      f"(post, pre) = ({len(qi)}, {len(pi)})")
+            for j, row in zip(qi, rows):
+                W[j, pi] = _weights_list(row, len(pi), prof, f"a row of '{post.name}'")
         else:
-            W[:, :] = _weight(wy, prof)
-        M[:, :] = True
+            W[np.ix_(qi, pi)] = _weight(wy, prof)
+        M[np.ix_(qi, pi)] = True
     else:  # explicit
         for k in ("pre", "post"):
             if k not in f:

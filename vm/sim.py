@@ -131,6 +131,7 @@ class Simulation:
 
     def set_weights(self, conn: str, values) -> None:
         cs = self._conn(conn)
+        cs.__dict__.pop("memo", None)
         lo, hi = self.net.profile.weight_range
         v = np.asarray(values, dtype=np.int64)
         if (v < lo).any() or (v > hi).any():

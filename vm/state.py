@@ -33,7 +33,11 @@ class PopState:
                 self.regs[idx] = np.asarray(init.value, dtype=I64)[None, :]
             else:
                 self.regs[idx] = initexpr.evaluate(init.value, seeds, N, p.state_bits)
-        pin, pout = max(p.input_ports, 1), max(p.output_ports, 1)
+        # only as many accumulators / output buffers as the program can touch
+        pin = max([len(prog.inputs)] + [op.port + 1 for op in prog.ops if op.klass == "read"]
+                  + [1])
+        pout = max([len(prog.outputs)] + [op.port + 1 for op in prog.ops if op.klass == "send"]
+                   + [1])
         self.acc = np.zeros((pin, A, N), dtype=I64)
         self.pending = np.zeros((pin, A, N), dtype=I64)      # injected for the next step
         self.has_pending = False
@@ -45,7 +49,7 @@ class PopState:
         self.ovf = np.zeros((p.registers, A), dtype=I64)
         self.acc_clips = np.zeros((pin, A), dtype=I64)
         self.trace_clips = np.zeros((max(p.traces, 1), A), dtype=I64)
-        self.acc_zero = True
+        self.acc_zero = np.ones(pin, dtype=bool)     # batched engine: port is all zero
         self.idle = False            # batched engine: last run with zero input changed nothing
 
 
@@ -90,8 +94,7 @@ class State:
         for ps in self.pops.values():
             ps.dout, ps.out = ps.out, ps.dout
             ps.dsent, ps.sent = ps.sent, ps.dsent
-            ps.out[...] = 0
-            ps.sent[...] = False
+            ps.sent[...] = False            # payloads count only where sent is set
         for inj in self.net.injects:
             if inj.step == self.step:
                 ps = self.pops[inj.pop]
