@@ -12,7 +12,9 @@ from ..isa.table import BY_NAME
 from .codes import diag
 
 
-def check_reachability(body: list) -> list[Diagnostic]:
+def check_reachability(body: list, where=lambda mi: mi.span) -> list[Diagnostic]:
+    """``where(instr)`` gives the span to report (the statement an instruction came
+    from)."""
     out: list[Diagnostic] = []
     reachable = True
     targeted: set[str] = set()
@@ -27,7 +29,7 @@ def check_reachability(body: list) -> list[Diagnostic]:
             if not reported:
                 note = f"'{after.mnemonic}' at {after.span}" if after and after.span else ""
                 out.append(diag("E0701", f"unreachable code after '{after.mnemonic}'",
-                                item.span, note and f"control never passes {note}",
+                                where(item), note and f"control never passes {note}",
                                 "remove it, or put a label that a branch targets in front "
                                 "of it"))
                 reported = True

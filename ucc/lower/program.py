@@ -53,6 +53,8 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
         self.expansions = 0
         self.expanded: set[str] = set()
         self.side_effects: dict[str, bool] = {}
+        self.stmt_stack: list[Span] = []         # spans of the statements being lowered
+        self.stmt_of: dict[int, Span] = {}       # id(MInstr) -> its statement's span
         self.max_body = 8 * profile.program_words + 4096
         self.ra: RegAlloc | None = None
 
@@ -77,7 +79,10 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
                                f"words; the {self.profile.name} profile allows "
                                f"{self.profile.program_words}", span,
                       "inline functions expanded at many calls multiply the program")
-        self.body.append(MInstr(mnemonic, list(args), span, tuple(flags)))
+        mi = MInstr(mnemonic, list(args), span, tuple(flags))
+        if self.stmt_stack:
+            self.stmt_of[id(mi)] = self.stmt_stack[-1]
+        self.body.append(mi)
 
     def new_label(self) -> str:
         self.nlabels += 1
@@ -188,7 +193,8 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
             nlines = max(1, text.rstrip("\n").count("\n") + 1)
             self.emit("end", [], Span(path, nlines, 1))
         self.diags.extend(check_labels(self.body))
-        self.diags.extend(check_reachability(self.body))
+        self.diags.extend(check_reachability(
+            self.body, lambda mi: self.stmt_of.get(id(mi), mi.span)))
         instrs = [it for it in self.body if isinstance(it, MInstr)]
         name = self.neuron_name[0] if self.neuron_name else \
             os.path.splitext(os.path.basename(path))[0]

@@ -26,6 +26,7 @@ class StmtMixin:
     def guarded(self, s: A.Stmt) -> None:
         before = set(self.ra.owner)
         mark = len(self.body)
+        self.stmt_stack.append(s.span)
         try:
             self.lower_stmt(s)
         except Silent:
@@ -37,6 +38,7 @@ class StmtMixin:
             del self.body[mark:]
             self.report(err("E0103", "statement nested too deeply", s.span))
         finally:
+            self.stmt_stack.pop()
             for r in list(self.ra.owner):
                 if r not in before and r not in self.ra.lets:
                     self.ra.release(r)

@@ -1,0 +1,2 @@
+state x: i24
+trace(x, 1)          // error[E0310] col=7
