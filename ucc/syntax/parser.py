@@ -6,6 +6,7 @@ ends in a Python exception (see ``tests/frontend/test_fuzz.py``).
 from __future__ import annotations
 
 import re
+import threading
 from fractions import Fraction
 from pathlib import Path
 
@@ -147,6 +148,11 @@ def _found(tok: Token) -> str:
 
 def parse(text: str, path: str) -> A.Module:
     """Parse ``text`` (already decoded, newlines normalised) as the file ``path``."""
+    with _LOCK:
+        return _parse_locked(text, path)
+
+
+def _parse_locked(text: str, path: str) -> A.Module:
     lark = _parser()
     try:
         tree = _run(lark, text, path)
@@ -210,6 +216,9 @@ def _unclosed(lark: Lark, path: str) -> str:
         o = opened[-1]
         return f"the '(' at {path}:{o.line}:{o.column} is not closed"
     return ""
+
+
+_LOCK = threading.Lock()      # one shared parser whose post-lexer holds per-parse state
 
 
 def _run(lark: Lark, text: str, path: str):
