@@ -177,7 +177,7 @@ def _init_value(y: Y, size: int, profile: Profile) -> Init:
             code = initexpr.compile_expr(v)
         except initexpr.InitExprError as e:
             raise error("E1116", f"{y.path}: {e}", y.string_col(e.col)) from None
-        return Init("expr", code, v)
+        return Init("expr", code, v, y.span, y.path)
     return Init("scalar", y.integer(lo, hi, "an integer, a list or an expression string"))
 
 

@@ -21,12 +21,33 @@ from .state import State
 ENGINES = {"reference": ReferenceEngine, "batched": BatchedEngine}
 
 
+MAX_STATE_BYTES = 8 << 30
+
+
+def state_bytes(net: Network, agents: int) -> int:
+    """A rough upper bound of the state arrays' size in bytes."""
+    p = net.profile
+    per = 0
+    for pop in net.populations.values():
+        per += pop.size * 8 * (p.registers + 2 * p.input_ports + 2 * p.output_ports + p.traces)
+    for c in net.connections:
+        if c.plastic:
+            per += c.weights.size * 16
+    return per * agents
+
+
 class Simulation:
     def __init__(self, net: Network, agents: int | None = None, seed: int | None = None,
                  engine: str = "batched", strict: bool = False, trace=None,
                  probes: list[str] | None = None, skip_idle: bool = True):
         self.net = net
         self.agents = agents if agents is not None else net.agents
+        need = state_bytes(net, self.agents)
+        if need > MAX_STATE_BYTES:
+            from ucc.diag import error
+            raise error("E1130", f"{net.file}: {self.agents} agents need about "
+                                 f"{need / 2**30:.1f} GiB of VM state (limit "
+                                 f"{MAX_STATE_BYTES / 2**30:.0f} GiB); use fewer agents")
         self.seed = seed if seed is not None else net.seed
         self.state = State(net, self.agents, self.seed)
         if engine not in ENGINES:
@@ -47,7 +68,7 @@ class Simulation:
     def step(self) -> None:
         self.engine.step()
         for p in self.probes:
-            self._records[p.key].append(self._read(p))
+            self._records[p.key].append(self._read(p).astype(np.int32))
 
     def run(self, steps: int, progress=None) -> None:
         """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step."""
@@ -150,12 +171,12 @@ class Simulation:
 
     # ------------------------------------------------------------ results
     def probe_arrays(self) -> dict[str, np.ndarray]:
-        """Probe records: key -> (steps, agents, neurons) int64."""
+        """Probe records: key -> (steps, agents, neurons) int32 (values fit 32 bits)."""
         out = {}
         for p in self.probes:
             rec = self._records[p.key]
             size = self.net.populations[p.pop].size
-            out[p.key] = np.stack(rec) if rec else np.zeros((0, self.agents, size), np.int64)
+            out[p.key] = np.stack(rec) if rec else np.zeros((0, self.agents, size), np.int32)
         return out
 
     def overflows(self) -> dict[str, np.ndarray]:

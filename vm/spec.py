@@ -22,6 +22,8 @@ class Init:
     kind: str                      # "scalar" | "list" | "expr"
     value: object                  # int | list[int] | code object
     text: str = ""
+    span: object = None            # ucc.diag.Span of the YAML value (for errors)
+    key: str = ""                  # its key path
 
 
 @dataclass

@@ -32,7 +32,11 @@ class PopState:
             elif init.kind == "list":
                 self.regs[idx] = np.asarray(init.value, dtype=I64)[None, :]
             else:
-                self.regs[idx] = initexpr.evaluate(init.value, seeds, N, p.state_bits)
+                try:
+                    self.regs[idx] = initexpr.evaluate(init.value, seeds, N, p.state_bits)
+                except initexpr.InitExprError as e:
+                    from ucc.diag import error
+                    raise error("E1116", f"{init.key or pop.name}: {e}", init.span) from None
         # only as many accumulators / output buffers as the program can touch
         pin = max([len(prog.inputs)] + [op.port + 1 for op in prog.ops if op.klass == "read"]
                   + [1])

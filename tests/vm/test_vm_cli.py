@@ -107,3 +107,30 @@ def test_cycle_budget_fault(tmp_path):
         r = CliRunner().invoke(run, [str(f), "--engine", engine])
         assert r.exit_code == 1, r.output
         assert "cycle budget of 256 exceeded" in r.output and "at step 0" in r.output
+
+
+def test_ucx_programs_and_huge_runs(tmp_path):
+    from ucc.backend import objfile
+    from ucc.frontend import compile_file
+    from ucc.profile import default_profile
+    for name in ("gate", "relay"):
+        obj = compile_file(str(ROOT / "programs" / f"{name}.uc"), default_profile())
+        objfile.save(obj, tmp_path / f"{name}.ucx")
+    f = tmp_path / "net.yaml"
+    f.write_text(RING.read_text().replace("gate.uc", "gate.ucx").replace("relay.uc", "relay.ucx"))
+    d1, d2 = tmp_path / "a", tmp_path / "b"
+    assert CliRunner().invoke(run, [str(f), "--out", str(d1)]).exit_code == 0
+    assert CliRunner().invoke(run, [str(RING), "--out", str(d2)]).exit_code == 0
+    a, b = np.load(d1 / "probes.npz"), np.load(d2 / "probes.npz")
+    np.testing.assert_array_equal(a["R.held"], b["R.held"])
+    r = CliRunner().invoke(run, [str(f), "--agents", "100000000"])
+    assert r.exit_code == 1 and "GiB" in r.output and "Traceback" not in r.output
+
+
+def test_init_expression_runtime_error_is_a_diagnostic(tmp_path):
+    f = tmp_path / "net.yaml"
+    f.write_text(RING.read_text().replace('"seed * 100 + i"', '"100 // (seed - 1)"')
+                 .replace("program: gate.uc", f"program: {ROOT}/programs/gate.uc")
+                 .replace("program: relay.uc", f"program: {ROOT}/programs/relay.uc"))
+    r = CliRunner().invoke(run, [str(f), "--steps", "1"])          # seed 1: division by 0
+    assert r.exit_code == 1 and "populations.R.init.held" in r.output and ":21:" in r.output
