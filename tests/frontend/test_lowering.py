@@ -2,7 +2,6 @@
 of random expressions against a Python model of the language's integer semantics."""
 from __future__ import annotations
 
-import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from uc_eval import run

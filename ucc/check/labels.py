@@ -7,7 +7,7 @@ shown to the user under their source name.
 from __future__ import annotations
 
 from ..diag import Diagnostic, did_you_mean
-from ..ir import Label, MInstr
+from ..ir import Label
 from ..isa.table import BY_NAME
 from .codes import diag
 

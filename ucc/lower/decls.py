@@ -4,7 +4,7 @@ from __future__ import annotations
 import os
 import re
 
-from ..check.codes import diag, err
+from ..check.codes import err
 from ..check.limits import check_port_count
 from ..check.names import check_new_name, reserved_why
 from ..diag import DiagnosticError, Span

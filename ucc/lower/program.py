@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import os
 
-from ..check.codes import diag, err
+from ..check.codes import err
 from ..check.labels import check_labels
 from ..check.limits import check_program_words
 from ..check.reachability import check_reachability
