@@ -289,3 +289,46 @@ def test_operands_are_evaluated_left_to_right():
     assert run(lower(src), P)[0] == {"x": 5, "y": 71}
     src = src.replace("y = x * 10 + f(1)", "y = f(1) + x * 10")
     assert run(lower(src), P)[0] == {"x": 5, "y": 51}
+
+
+def test_nested_if_with_end_and_raw_labels():
+    src = """in a
+in b
+out o
+state r: i24
+state s: i24
+r = 0
+if a > 0 {
+    if b > 0 {
+        r = 1
+    } else if b == 0 {
+        r = 2
+        end
+    } else {
+        let bb = b
+        bltz bb, neg
+        r = 99
+neg:
+        r = r + 3
+    }
+} else if a == 0 {
+    send(o, b)
+    end
+} else {
+    r = 4
+}
+s = r + 10
+"""
+    lp = lower(src)
+    for a in (-1, 0, 1):
+        for b in (-1, 0, 1):
+            st, outs, _ = run(lp, P, inputs={"a": a, "b": b})
+            if a > 0:
+                r = 1 if b > 0 else 2 if b == 0 else 3
+                s = 0 if (b == 0) else r + 10
+            elif a == 0:
+                r, s = 0, 0
+                assert outs == {"o": b}
+            else:
+                r, s = 4, 14
+            assert (st["r"], st["s"]) == (r, s), (a, b)
