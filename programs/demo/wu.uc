@@ -4,7 +4,7 @@
 
 neuron wu
 
-in  q                           // the current Q-value
+in  q: -128..127                // the current Q-value (an 8-bit weight times 1)
 in  gate: 0..127                // gate: compute the update now
 out dy_out                      // the update trace value y1 for the output neuron
 
