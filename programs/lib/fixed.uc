@@ -52,3 +52,32 @@ inline fn sin12(x) {
 inline fn cos12(x) {
     return Q12_ONE - mulshr(mulshr(x, x, 12), fx(0.49365, 12), 12)
 }
+
+// recip12n(b): 1/b in Q12 for any b in Q12 with 3 <= b <= 2^23 - 1 (b >= 3 keeps
+// 2^24 / b inside the 24-bit state).  b is normalised into recip12's domain by
+// powers of two (an unrolled binary search of forward branches, rounding shifts):
+//     m = b * 2^k  with 2048 <= m <= 8192,   1/b = recip12(m) * 2^k
+// then the result is shifted back (left: exact, right: rounded to nearest).
+// Accuracy (measured; tests/frontend/test_fixed.py): for 3 <= b <= 4096 (result >= 1.0)
+// the relative error is at most 2.1e-4 (recip12's 1 LSB, scaled up by the left shift);
+// for b > 4096 (result < 1.0) the error is at most 1 LSB.
+// 57 words: use recip12 when the denominator's range is known.
+inline fn recip12n(b) {
+    let m = b
+    let k = 0
+    if m < 16 { m = m << 8; k = k + 8 }
+    if m < 256 { m = m << 4; k = k + 4 }
+    if m < 1024 { m = m << 2; k = k + 2 }
+    if m < 2048 { m = m << 1; k = k + 1 }
+    if m >= 1048576 { m = shr_round(m, 8); k = k - 8 }
+    if m >= 65536 { m = shr_round(m, 4); k = k - 4 }
+    if m >= 16384 { m = shr_round(m, 2); k = k - 2 }
+    if m >= 8192 { m = shr_round(m, 1); k = k - 1 }
+    let y = recip12(m)
+    if k >= 0 {
+        y = y << k
+    } else {
+        y = shr_round(y, -k)
+    }
+    return y
+}

@@ -58,3 +58,23 @@ def test_sin_cos_small_angle():
         c = run(lc, p, {"a": k})[0]["y"] / 4096
         assert abs(s - math.sin(x)) < 0.012
         assert abs(c - math.cos(x)) < 0.002
+
+
+def test_recip12n_over_the_whole_range():
+    p = default_profile()
+    lp = prog("y = recip12n(b)\n")
+    words = sum(1 for it in lp.body if hasattr(it, "mnemonic"))
+    assert words <= 70, words
+    bs = sorted({int(round(3 * 1.0007 ** i)) for i in range(0, 15000)} |
+                set(range(3, 300)) | set(range(4000, 4200)) | {2 ** 23 - 1, 2 ** 22, 8191, 8192})
+    bs = [b for b in bs if 3 <= b < 2 ** 23]
+    worst_rel = worst_abs_small = 0.0
+    for b in bs:
+        y = run(lp, p, {"b": b})[0]["y"]
+        exact = 2 ** 24 / b
+        if b <= 4096:
+            worst_rel = max(worst_rel, abs(y - exact) / exact)
+        else:
+            worst_abs_small = max(worst_abs_small, abs(y - round(exact)))
+    assert worst_rel <= 2.5e-4, worst_rel          # the bounds documented in fixed.uc
+    assert worst_abs_small <= 1, worst_abs_small
