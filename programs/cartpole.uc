@@ -10,7 +10,10 @@
 // Each gated step: step the physics with the action (> 0: push right, else left);
 // on failure (|x| > 2.4 m or |theta| > 12 deg) send reward -1 and the *reset* state
 // (the start of the next episode), else reward +1 and the new state.  The first
-// gated step (fresh = 1) only draws a start state and sends it with reward 0.
+// gated step (fresh = 1), and a step with a spike on `restart`, only draw a start
+// state and send it with reward 0.  With a spike on `hold` a failure sends the failed
+// state instead and sets fresh, so the reset happens at the next gated step (what a
+// gymnasium environment needs: the terminal observation, then reset()).
 // Resets: four draws of the cc65 LCG X = (65793 X + 4282663) mod 2^23, each mapped to
 // floor(409 X / 2^23) - 204, i.e. uniform on -204..204 (+-0.0498).
 
@@ -18,6 +21,9 @@ neuron cartpole
 
 in  gate: 0..127                // a spike from gate neuron G0
 in  action                      // the action relay: > 0 pushes right
+in  restart: 0..127             // a spike starts a new episode (e.g. at a time limit)
+in  hold: 0..127                // a spike this step: a failure sends the failed state
+                                // and the new episode starts at the next gated step
 out theta_out
 out theta_dot_out
 out reward_out                  // +1 balanced, -1 failed (the reset state follows), 0 first
@@ -66,7 +72,7 @@ inline fn reset_value(s) {
 // (the names in the comments say what each holds).
 if gate > 0 {
     let reward = 0                  // 0: fresh start, then +1 / -1
-    if fresh != 0 {
+    if fresh != 0 || restart > 0 {
         fresh = 0
     } else {
         let a = mulshr(theta, K_SIN, 12)                          // a = sin, Q16
@@ -96,7 +102,11 @@ if gate > 0 {
             reward = -1
         }
     }
-    if reward != 1 {                // the first step or a failure: a new episode
+    if reward < 0 && hold > 0 {     // keep the failed state; reset next time
+        fresh = 1
+        reward = -2
+    }
+    if reward == 0 || reward == -1 {   // the first step or a failure: a new episode
         seed = lcg(seed)
         x = reset_value(seed)
         seed = lcg(seed)
@@ -108,7 +118,7 @@ if gate > 0 {
     }
     send(theta_out, theta)
     send(theta_dot_out, theta_dot)
-    send(reward_out, reward)
+    send(reward_out, max(reward, -1))
     send(x_out, x)
     send(x_dot_out, x_dot)
 }

@@ -81,7 +81,7 @@ class Neuron:
 def test_fits_the_chip(prog):
     pr, p = prog
     assert len(pr.ops) <= p.program_words and pr.max_cycles <= p.cycle_budget
-    assert set(REGS) <= set(pr.reg_index) and set(pr.inputs) == {"gate", "action"}
+    assert set(REGS) <= set(pr.reg_index) and set(pr.inputs) == {"gate", "action", "restart", "hold"}
 
 
 def test_first_step_and_gate(prog):
@@ -128,3 +128,28 @@ def test_extreme_states_saturate_like_the_model(prog):
             regs = dict(zip(("x", "x_dot", "theta", "theta_dot"), st), seed=7, fresh=0)
             n = Neuron(pr, p, regs)
             assert n.step({"gate": 1, "action": a}) == fc.neuron_step(regs, a)["out"]
+
+
+def test_restart_and_hold_bit_exact(prog):
+    """`restart` starts a new episode at once; `hold` keeps a failed state for one step
+    (the gymnasium environment's terminal observation) and resets at the next step."""
+    pr, p = prog
+    rng = np.random.default_rng(5)
+    regs = {"x": 0, "x_dot": 0, "theta": 0, "theta_dot": 0, "seed": 99, "fresh": 1}
+    n = Neuron(pr, p, regs)
+    held = restarts = 0
+    for t in range(600):
+        a = int(rng.choice([0, 1]))
+        restart = int(rng.random() < 0.02)
+        hold = int(rng.random() < 0.5)
+        model = fc.neuron_step(regs, a, restart=restart, hold=hold)
+        got = n.step({"gate": 1, "action": a, "restart": restart, "hold": hold})
+        assert got == model["out"], (t, regs, a, restart, hold)
+        if hold and model["out"]["reward"] == -1:
+            held += 1
+            assert model["regs"]["fresh"] == 1
+            assert abs(got["theta"]) > fc.TH_LIM or abs(got["x"]) > fc.X_LIM
+        restarts += restart
+        regs = model["regs"]
+        assert n.regs() == regs, t
+    assert held >= 3 and restarts >= 3

@@ -131,15 +131,18 @@ def lcg_next(seed: int) -> int:
     return zext(addm(mulm(seed, ldi(LCG_A)), const(LCG_C)), 23)
 
 
-def neuron_step(regs: dict, action: int, gate: int = 1) -> dict:
+def neuron_step(regs: dict, action: int, gate: int = 1, restart: int = 0,
+                hold: int = 0) -> dict:
     """What ``programs/cartpole.uc`` does in one time step.
 
     ``regs`` holds ``x, x_dot, theta, theta_dot, seed, fresh``; ``action`` is the
     action port's accumulator (> 0 pushes right, anything else left) and ``gate`` the
     gate port's (the program does nothing unless it is > 0).
 
-    * ``fresh`` (initially 1): draw the first state from the LCG, send it with reward 0
-      (no transition to learn from), clear ``fresh``.
+    * ``fresh`` (initially 1) or ``restart > 0``: draw a start state from the LCG, send
+      it with reward 0 (no transition to learn from), clear ``fresh``.
+    * ``hold > 0``: a failure sends reward -1 with the failed state and sets ``fresh``,
+      so the next gated step draws the start state (gymnasium's terminal observation).
     * otherwise step the physics with the action; on failure the reward is -1 and the
       state is reset from the LCG *in the same step*, so the state sent on is the start
       of the next episode (the TD target ignores s_{t+1} on failure); else reward +1.
@@ -150,7 +153,7 @@ def neuron_step(regs: dict, action: int, gate: int = 1) -> dict:
     regs = dict(regs)
     if not gate > 0:
         return {"regs": regs, "out": {}}
-    if regs["fresh"]:
+    if regs["fresh"] or restart > 0:
         fail, reward = True, 0
         regs["fresh"] = 0
     else:
@@ -158,6 +161,9 @@ def neuron_step(regs: dict, action: int, gate: int = 1) -> dict:
                        1 if action > 0 else 0)
         regs.update(x=s[0], x_dot=s[1], theta=s[2], theta_dot=s[3])
         reward = -1 if fail else 1
+    if fail and reward == -1 and hold > 0:
+        fail = False              # keep the failed state; the next gated step resets
+        regs["fresh"] = 1
     if fail:
         for k in ("x", "x_dot", "theta", "theta_dot"):
             regs["seed"] = lcg_next(regs["seed"])
