@@ -332,3 +332,71 @@ s = r + 10
             else:
                 r, s = 4, 14
             assert (st["r"], st["s"]) == (r, s), (a, b)
+
+
+@st.composite
+def programs(draw):
+    """A straight-line program of lets and assignments (some inside if blocks), and its
+    model: lets are freed after their last use, so registers get reused."""
+    names = ["a", "b", "c", "p"]
+    lines, steps = [], []
+    n = 0
+    for _ in range(draw(st.integers(1, 14))):
+        text, f, _ = draw(exprs(1, tuple(names)))
+        kind = draw(st.integers(0, 3))
+        if kind <= 1:
+            n += 1
+            name = f"t{n}"
+            lines.append(f"let {name} = {text}")
+            names.append(name)
+            steps.append(("set", name, f, None))
+        elif kind == 2:
+            target = draw(st.sampled_from(["a", "r"]))
+            lines.append(f"{target} = {text}")
+            steps.append(("set", target, f, None))
+        else:
+            ctext, cf, _ = draw(exprs(2, tuple(names)))
+            target = draw(st.sampled_from(["b", "r"]))
+            lines.append(f"if {ctext} {{\n    let u = {text}\n    {target} = u + 1\n}}")
+            steps.append(("if", target, f, cf))
+    return "\n".join(lines) + "\n", steps
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=list(HealthCheck))
+@given(programs(), st.lists(st.integers(-1000, 1000), min_size=4, max_size=4))
+def test_random_programs_reuse_registers_correctly(prog, vals):
+    body, steps = prog
+    src = "in p\nstate a: i24\nstate b: i24\nstate c: i24\nstate r: i24\n" + body
+    try:
+        lp = lower(src)
+    except DiagnosticError as ex:
+        assert {d.code for d in ex.diagnostics} <= {"E0307", "E0402"}, src
+        return
+    env = dict(zip(["a", "b", "c", "p"], vals))
+    env["r"] = 0
+    try:
+        for kind, target, f, cf in steps:
+            if kind == "set":
+                env[target] = f(env)
+            elif cf(env):
+                env[target] = wrap(f(env) + 1)
+            if not all(LO <= v <= HI for v in env.values()):
+                return                 # a folded constant the compiler rejects or wraps
+    except (ValueError, OverflowError):
+        return
+    got = run(lp, P, {k: vals[i] for i, k in enumerate("abc")}, {"p": vals[3]})[0]
+    assert got == {k: env[k] for k in ("a", "b", "c", "r")}, src
+
+
+def test_lets_give_back_their_register_after_the_last_use():
+    src = "state x: i24\n" + "".join(f"let t{i} = x + {i}\nx = t{i} * 2\n" for i in range(30))
+    lp = lower(src)
+    assert max(i.args[0] for i in instrs(lp) if i.args) <= 2
+    st = run(lp, P, {"x": 1})[0]
+    x = 1
+    for i in range(30):
+        x = wrap((x + i) * 2)
+    assert st["x"] == x
+    # a let used by a later statement stays live until then
+    lp = lower("state x: i24\nstate y: i24\nlet a = x + 1\nlet b = x + 2\ny = b\nx = a\n")
+    assert run(lp, P, {"x": 10})[0] == {"x": 11, "y": 12}

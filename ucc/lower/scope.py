@@ -35,6 +35,7 @@ class Sym:
 
     def what(self) -> str:
         return {"state": "state register", "param": "parameter", "let": "temporary",
+                "dead-let": "temporary",
                 "const": "constant", "in": "input port", "out": "output port",
                 "fn": "inline function", "reg": "register", "poison": "name"}[self.kind]
 

@@ -19,9 +19,24 @@ from .scope import Frame, Silent, Sym
 
 class StmtMixin:
     # ---------------------------------------------------------------- driver
-    def lower_stmts(self, stmts: list[A.Stmt]) -> None:
-        for s in stmts:
-            self.guarded(s)
+    def lower_stmts(self, stmts: list[A.Stmt], keep: A.Expr | None = None) -> None:
+        """Lower the statements of the current block.  A `let` of this block gives its
+        register back after the last statement that names it (branches only go forward,
+        so the value is dead from there on); names in ``keep`` stay live to the end."""
+        last: dict[str, int] = {}
+        for i, st in enumerate(stmts):
+            for n in names_in(st):
+                last[n] = i
+        if keep is not None:
+            for n in names_in(keep):
+                last[n] = len(stmts)
+        block = self.scopes.frame.blocks[-1]
+        for i, st in enumerate(stmts):
+            self.guarded(st)
+            for name, sym in block.items():
+                if sym.kind == "let" and sym.reg is not None and last.get(name, -1) <= i:
+                    self.ra.release(sym.reg)
+                    sym.kind = "dead-let"
 
     def guarded(self, s: A.Stmt) -> None:
         before = set(self.ra.owner)
@@ -268,7 +283,7 @@ class StmtMixin:
         result = None
         keep = None
         try:
-            self.lower_stmts(stmts)
+            self.lower_stmts(stmts, keep=ret.value if ret is not None else None)
             if ret is not None:
                 r, owned = self.value(ret.value, dest)
                 if dest is None and not owned and any(
@@ -372,3 +387,37 @@ class StmtMixin:
                         walk(s.orelse.stmts)
         walk(block.stmts)
         return out
+
+
+def names_in(node) -> set[str]:
+    """Every name a statement or expression refers to (values, assignment targets, raw
+    operands), nested blocks included."""
+    out: set[str] = set()
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, A.Name):
+            out.add(n.id)
+        elif isinstance(n, (A.Assign, A.Let)):
+            out.add(n.name)
+            stack.append(n.value)
+        elif isinstance(n, A.Unary):
+            stack.append(n.operand)
+        elif isinstance(n, A.Binary):
+            stack += [n.left, n.right]
+        elif isinstance(n, A.Call):
+            stack += n.args
+        elif isinstance(n, A.CallStmt):
+            stack.append(n.call)
+        elif isinstance(n, A.Raw):
+            stack += n.operands
+        elif isinstance(n, A.Return):
+            stack.append(n.value)
+        elif isinstance(n, A.Block):
+            stack += n.stmts
+        elif isinstance(n, A.If):
+            for c, b in n.arms:
+                stack += [c, b]
+            if n.orelse is not None:
+                stack.append(n.orelse)
+    return out
