@@ -126,7 +126,8 @@ def test_other_profile_limits_come_from_the_profile(tmp_path):
     for src, code in [("state x: i17\n", "E0309"), ("state x: i16\nx = x << 16\n", "E0302"),
                       ("in a\nin b\nin c\n", "E0403"), ("state x: i16\ntrace(2, x)\n", "E0405"),
                       ("const A = 40000\n", "E0307"),
-                      ("state x: i16\n" + "".join(f"let t{i} = x\n" for i in range(8)), "E0402"),
+                      ("state x: i16\n" + "".join(f"let t{i} = x\n" for i in range(8)) +
+                       "x = " + " + ".join(f"t{i}" for i in range(8)) + "\n", "E0402"),
                       ("state x: i16\n" + "x = x + 1\n" * 65, "E0401")]:
         try:
             lower_file(str(tmp_path / "b.uc"), small, src)
