@@ -1,0 +1,67 @@
+"""Per-step cost of ``ucc/CartPole-v0`` against gymnasium's CartPole-v0 (docs/env.md).
+
+    python -m ucc.envs.bench [--steps 5000]
+
+Each line: microseconds per ``env.step`` (with gymnasium's wrappers from ``make``,
+alternating actions, resets included when an episode ends), best of 3 runs.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import ucc  # noqa: F401  (registers the environments)
+
+
+def per_step_us(env, steps: int) -> float:
+    best = float("inf")
+    for _ in range(3):
+        env.reset(seed=0)
+        t = time.perf_counter()
+        for i in range(steps):
+            _, _, term, trunc, _ = env.step(i & 1)
+            if term or trunc:
+                env.reset()
+        best = min(best, (time.perf_counter() - t) / steps * 1e6)
+    return best
+
+
+def public_api_us(steps: int, engine: str) -> float:
+    """The same VM step through Simulation.inject / Simulation.get (name lookups)."""
+    from vm.sim import Simulation
+
+    from .cartpole import OUT_PORTS, POP, network
+    sim = Simulation(network(), agents=1, seed=0, engine=engine)
+    sim.inject(POP, "gate", 1)
+    sim.inject(POP, "restart", 1)
+    sim.step()
+    t = time.perf_counter()
+    for i in range(steps):
+        for port in ("gate", "hold"):
+            sim.inject(POP, port, 1)
+        sim.inject(POP, "action", 1 if i & 1 else -1)
+        sim.step()
+        [int(sim.get(POP, p)[0, 0]) for p in OUT_PORTS]
+    return (time.perf_counter() - t) / steps * 1e6
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m ucc.envs.bench")
+    ap.add_argument("--steps", type=int, default=5000)
+    args = ap.parse_args(argv)
+    import gymnasium as gym
+    warnings.simplefilter("ignore")
+    rows = [("gymnasium CartPole-v0", gym.make("CartPole-v0"))]
+    for engine in ("reference", "batched"):
+        rows.append((f"ucc/CartPole-v0, engine={engine}",
+                     gym.make("ucc/CartPole-v0", engine=engine)))
+    for name, env in rows:
+        print(f"{name}: {per_step_us(env, args.steps):.1f} us/step")
+    for engine in ("reference", "batched"):
+        print(f"VM step via Simulation.inject/get, engine={engine}: "
+              f"{public_api_us(args.steps, engine):.1f} us/step")
+
+
+if __name__ == "__main__":
+    main()
