@@ -29,6 +29,7 @@ from .profile import Profile, ProfileError, load_profile
 # does not exist (yet)
 LAZY_COMMANDS: dict[str, str] = {
     "run": "vm.cli:run",
+    "eval": "ucc.evalcmd:eval_cmd",
 }
 
 CLI_CODES = {
