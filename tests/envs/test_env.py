@@ -32,6 +32,10 @@ def test_registered_with_gymnasium_specs():
         warnings.simplefilter("ignore")
         e = gym.make("ucc/CartPole-v0")
     assert isinstance(e.unwrapped, VMCartPoleEnv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        e = gym.make("ucc:ucc/CartPole-v1", engine="batched")
+    assert e.spec.max_episode_steps == 500 and e.unwrapped.engine == "batched"
 
 
 IMPORT_CHECK = """
@@ -119,6 +123,11 @@ def test_trajectory_is_the_bit_exact_model(engine):
                                                       out["theta_dot"])
         assert term == (out["reward"] == -1) and rew == 1.0 and not trunc
         assert _model_regs(env) == regs
+        sim = env._sim       # the direct port reads are what the public API sees
+        assert [int(sim.get("cp", p)[0, 0]) for p in
+                ("x_out", "x_dot_out", "theta_out", "theta_dot_out", "reward_out")] == \
+            [out["x"], out["x_dot"], out["theta"], out["theta_dot"], out["reward"]]
+        assert sim.sent("cp", "reward_out")[0, 0]
         if term:
             fails += 1
             env.reset()

@@ -3,7 +3,8 @@
     python -m ucc.envs.bench [--steps 5000]
 
 Each line: microseconds per ``env.step`` (with gymnasium's wrappers from ``make``,
-alternating actions, resets included when an episode ends), best of 3 runs.
+alternating actions, resets included when an episode ends), best of 3 runs, wall
+clock and process CPU time (the latter is steadier on a shared machine).
 """
 from __future__ import annotations
 
@@ -14,17 +15,19 @@ import warnings
 import ucc  # noqa: F401  (registers the environments)
 
 
-def per_step_us(env, steps: int) -> float:
-    best = float("inf")
+def per_step_us(env, steps: int) -> tuple[float, float]:
+    """(wall, process CPU) microseconds per step, best of 3."""
+    best, best_cpu = float("inf"), float("inf")
     for _ in range(3):
         env.reset(seed=0)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         for i in range(steps):
             _, _, term, trunc, _ = env.step(i & 1)
             if term or trunc:
                 env.reset()
         best = min(best, (time.perf_counter() - t) / steps * 1e6)
-    return best
+        best_cpu = min(best_cpu, (time.process_time() - c) / steps * 1e6)
+    return best, best_cpu
 
 
 def public_api_us(steps: int, engine: str) -> float:
@@ -57,7 +60,8 @@ def main(argv=None) -> None:
         rows.append((f"ucc/CartPole-v0, engine={engine}",
                      gym.make("ucc/CartPole-v0", engine=engine)))
     for name, env in rows:
-        print(f"{name}: {per_step_us(env, args.steps):.1f} us/step")
+        wall, cpu = per_step_us(env, args.steps)
+        print(f"{name}: {wall:.1f} us/step ({cpu:.1f} us CPU)")
     for engine in ("reference", "batched"):
         print(f"VM step via Simulation.inject/get, engine={engine}: "
               f"{public_api_us(args.steps, engine):.1f} us/step")
