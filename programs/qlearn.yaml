@@ -3,7 +3,7 @@
 #
 #   ucc run programs/qlearn.yaml --updates 50000 --seed 1 --save-policy p.json
 description: on-chip tabular Q-learning of CartPole (train)
-steps: 180000                    # 20,000 turns of the nine-step loop
+steps: 45000                     # 5,000 turns of the nine-step loop
 seed: 1
 
 populations:
@@ -204,5 +204,9 @@ gating:
   population: G
   period: 9
 
-policy:
+policy:                          # what --save-policy exports (ucc-policy/1)
   connection: qtable
+  inputs: Ip
+  edges: [th_lo, om_lo]
+  scale: 4096
+  rate: Rc

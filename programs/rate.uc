@@ -12,6 +12,7 @@ out alpha                // alpha to the alpha relay (Q12)
 out halt                 // inhibits gate G2: training stops
 
 state score: 0..1000 = 0
+state turns: 0..8388607 = 0      // turns of the ring so far (read by the host at the end)
 param stop_score: 0..1000 = 500
 
 const ONE = 4096                 // 1.0 in Q12
@@ -26,6 +27,9 @@ const BIAS = fx(2.39794, 12)             // (1 + log10 25) in Q12 = 9822
 
 if gate == 0 {
     end
+}
+if turns < 8388607 {
+    turns = turns + 1
 }
 let r = reward
 if r == 0 {

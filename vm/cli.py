@@ -74,11 +74,18 @@ def _guard(fn):
               help="Progress bar (default: on for long runs on a terminal).")
 @click.option("--chip", metavar="FILE_OR_NAME", default=None,
               help="Chip profile (default: 'profile' in the file, else loihi2).")
+@click.option("--save-policy", "save_policy", metavar="P", default=None,
+              help="After the run, write each agent's Q-table as a ucc-policy/1 file: P "
+                   "itself for one agent, P/seed-<S>.json for several.")
+@click.option("--policy", "policy", metavar="P.json", default=None,
+              type=click.Path(dir_okay=False),
+              help="Before the run, load this ucc-policy/1 Q-table into the network's "
+                   "policy connection (for inference networks).")
 @click.option("--format", "diag_format", type=click.Choice(["text", "json"]),
               default="text", show_default=True, help="How diagnostics are printed.")
 @_guard
 def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_dir,
-        progress, chip, diag_format):
+        progress, chip, save_policy, policy, diag_format):
     """Run the network NET.yaml in the VM and print a summary."""
     from ucc.profile import load_profile
     from .loader import load_network
@@ -105,6 +112,12 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
                          trace=click.echo if trace else None, probes=list(probes))
     except KeyError as e:
         raise _user(f"--probe: {e.args[0]}") from None
+    if policy is not None:
+        from ucc.qlearn import load_policy
+        load_policy(sim, network, policy)
+    if save_policy is not None and not network.policy:
+        from ucc.qlearn import export_policies
+        export_policies(sim, network, {})          # diagnoses a missing section now
     work = steps * sim.agents * network.neurons()
     show = progress if progress is not None else \
         (work >= PROGRESS_MIN_UPDATES and sys.stderr.isatty() and not trace)
@@ -124,6 +137,18 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
         click.echo(render_all([_fault_diag(fault, sim)], diag_format), err=True)
         sys.exit(1)
     _summary(net, network, sim, steps, dt, out_dir, engine)
+    if save_policy is not None:
+        from ucc.qlearn import export_policies, save_policies
+        meta = {"platform": "vm", "network": str(net), "engine": engine,
+                "turns_requested": steps // network.gating.period if network.gating
+                else None}
+        names = save_policies(export_policies(sim, network, meta), save_policy)
+        click.echo(f"wrote {len(names)} polic{'y' if len(names) == 1 else 'ies'}: "
+                   + (names[0] if len(names) == 1 else f"{save_policy}/seed-*.json"))
+    if network.policy and network.policy.get("score"):
+        from ucc.qlearn import episode_scores
+        for line in episode_scores(sim, network):
+            click.echo(line)
     for hook in AFTER_RUN:
         hook(sim, network, {"out": out_dir}, click.echo)
 
