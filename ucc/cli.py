@@ -30,6 +30,7 @@ from .profile import Profile, ProfileError, load_profile
 LAZY_COMMANDS: dict[str, str] = {
     "run": "vm.cli:run",
     "eval": "ucc.evalcmd:eval_cmd",
+    "map": "ucc.mapping:map_cmd",
 }
 
 CLI_CODES = {

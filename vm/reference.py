@@ -25,6 +25,7 @@ class ReferenceEngine:
         self.st = state
         self.strict = strict
         self.trace = trace                   # callable(str) or None
+        self.executed = 0                    # instructions executed (all neurons, agents)
         p = state.net.profile
         self.m = Scalar.for_profile(p)
         self.pay = Scalar(p.payload_bits)
@@ -87,6 +88,7 @@ class ReferenceEngine:
         while pc < L:
             op = prog.ops[pc]
             cycles += op.cycles
+            self.executed += 1
             if cycles > prof.cycle_budget:
                 raise fault_from("cycles", ps, n, a, st.step, pc, prof)
             nxt = pc + 1
