@@ -158,3 +158,31 @@ def episode_scores(sim, net) -> list[str]:
         means = tot / np.maximum(eps, 1)
         lines.append(f"mean over agents: {float(np.mean(means)):.2f}")
     return lines
+
+
+def training_summary(sim, net) -> list[str]:
+    """What a training run left in the VM: turns, early stops, Q-table entries learned."""
+    pol = net.policy
+    W = sim.weights(pol["connection"])
+    init = _initial_weight(net, pol["connection"])
+    lines = []
+    rate = pol.get("rate")
+    for a in range(min(sim.agents, 8)):
+        learned = int((W[a] != init).sum())
+        text = f"agent {a} (seed {int(sim.seed) + a}): {learned} of {W[a].size} Q-values learned"
+        if rate:
+            turns = int(sim.get(rate, "turns")[a, 0])
+            score = int(sim.get(rate, "score")[a, 0])
+            stop = int(sim.get(rate, "stop_score")[a, 0])
+            text += (f", {turns} turns, episode score {score}"
+                     + (" (stopped early: the score reached "
+                        f"{stop})" if score >= stop else ""))
+        lines.append(text)
+    if sim.agents > 8:
+        lines.append(f"... and {sim.agents - 8} more agents")
+    return lines
+
+
+def _initial_weight(net, name):
+    conn = next(c for c in net.connections if c.name == name)
+    return conn.weights[conn.mask][0] if conn.mask.any() else 0

@@ -145,6 +145,13 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
         names = save_policies(export_policies(sim, network, meta), save_policy)
         click.echo(f"wrote {len(names)} polic{'y' if len(names) == 1 else 'ies'}: "
                    + (names[0] if len(names) == 1 else f"{save_policy}/seed-*.json"))
+    if network.policy and network.policy.get("rate"):
+        from ucc.qlearn import training_summary
+        for line in training_summary(sim, network):
+            click.echo(line)
+        if save_policy is None:
+            click.echo("(save the learned Q-tables with --save-policy P.json; judge them "
+                       "with `ucc eval P.json`)")
     if network.policy and network.policy.get("score"):
         from ucc.qlearn import episode_scores
         for line in episode_scores(sim, network):
