@@ -93,6 +93,9 @@ class BatchedEngine:
             payload = np.where(sent, pre.dout[c.pre_port], 0)          # (A, P)
             if c.plastic:
                 contrib = np.einsum("aqp,ap->aq", cs.W, payload)
+            elif cs.gather is not None:
+                src, w = cs.gather
+                contrib = payload[:, src] * w
             elif cs.exact_f64:
                 contrib = (payload.astype(np.float64) @ cs.Wt).astype(I64)
             else:

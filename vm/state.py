@@ -77,8 +77,14 @@ class ConnState:
         pre = self.conn.weights.shape[1]
         bound = pre * (1 << (p.weight_bits - 1)) * (1 << (p.payload_bits - 1))
         self.exact_f64 = not self.conn.plastic and bound < (1 << 53)
+        self.gather = None
         if not self.conn.plastic:
             self.Wt = np.ascontiguousarray(self.W.T.astype(np.float64))
+            if (self.mask.sum(axis=1) <= 1).all():
+                # at most one synapse per post neuron (one_to_one, ring): a gather
+                src = np.where(self.mask.any(axis=1), self.mask.argmax(axis=1), 0)
+                w = self.W[np.arange(self.W.shape[0]), src] * self.mask.any(axis=1)
+                self.gather = (src, w.astype(I64))
 
 
 class State:

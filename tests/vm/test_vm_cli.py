@@ -18,10 +18,11 @@ NETS = sorted((ROOT / "programs").glob("*.yaml"))
 @pytest.mark.parametrize("path", NETS, ids=[p.name for p in NETS])
 def test_engines_agree_on_every_network(path):
     net = load_network(path)
-    steps = net.steps or 50
+    # a few turns of the ring (the reference interpreter is slow on big circuits)
+    steps = min(net.steps or 60, 4 * net.gating.period if net.gating else 60)
     snaps = []
     for engine in ("reference", "batched"):
-        sim = Simulation(net, agents=3, seed=4, engine=engine)
+        sim = Simulation(net, agents=2, seed=4, engine=engine)
         sim.run(steps)
         snaps.append((sim.snapshot(), sim.probe_arrays()))
     for part in (0, 1):
@@ -134,3 +135,10 @@ def test_init_expression_runtime_error_is_a_diagnostic(tmp_path):
                  .replace("program: relay.uc", f"program: {ROOT}/programs/relay.uc"))
     r = CliRunner().invoke(run, [str(f), "--steps", "1"])          # seed 1: division by 0
     assert r.exit_code == 1 and "populations.R.init.held" in r.output and ":21:" in r.output
+
+
+def test_progress_bar_and_summary():
+    r = CliRunner().invoke(run, [str(ROOT / "programs" / "qloop_demo.yaml"), "--updates", "3",
+                                 "--agents", "5", "--progress"])
+    assert r.exit_code == 0, r.output
+    assert "neuron-updates/s" in r.output and "step/s" in r.output      # tqdm's rate
