@@ -17,7 +17,6 @@ is constructed.  :func:`register` may also be called directly (it is idempotent)
 """
 from __future__ import annotations
 
-import importlib.machinery
 import sys
 
 ENV_IDS = {
@@ -65,14 +64,13 @@ class _AfterGymnasium:
         if name != "gymnasium":
             return None
         _remove_hook()
-        spec = importlib.machinery.PathFinder.find_spec(name, path)
-        if spec is None:
-            for finder in sys.meta_path:
-                find = getattr(finder, "find_spec", None)
-                if find is not None:
-                    spec = find(name, path, target)
-                    if spec is not None:
-                        break
+        spec = None
+        for finder in list(sys.meta_path):      # what the import system does next
+            find = getattr(finder, "find_spec", None)
+            if find is not None:
+                spec = find(name, path, target)
+                if spec is not None:
+                    break
         if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
             return spec
         spec.loader = _Loader(spec.loader)
