@@ -6,7 +6,8 @@
 * ``ucc/CartPole-v1`` (max_episode_steps 500, reward_threshold 475.0),
 
 whose every step runs ``programs/cartpole.uc`` in the VM
-(:class:`ucc.envs.cartpole.VMCartPoleEnv`).
+(:class:`ucc.envs.cartpole.VMCartPoleEnv`; ``gymnasium.make_vec(id, num_envs=N)``
+runs N of them as N agents of one VM run, :mod:`ucc.envs.vector`).
 
 Importing gymnasium costs about 0.2 s, more than the rest of ``import ucc`` (and of
 ``ucc compile``) together, so the registration is deferred: if gymnasium is already
@@ -24,6 +25,7 @@ ENV_IDS = {
     "ucc/CartPole-v1": (500, 475.0),
 }
 ENTRY_POINT = "ucc.envs.cartpole:VMCartPoleEnv"
+VECTOR_ENTRY_POINT = "ucc.envs.vector:VMCartPoleVectorEnv"
 
 __all__ = ["ENV_IDS", "register"]
 
@@ -34,6 +36,7 @@ def register() -> None:
     for env_id, (steps, threshold) in ENV_IDS.items():
         if env_id not in gymnasium.registry:
             gymnasium.register(id=env_id, entry_point=ENTRY_POINT,
+                               vector_entry_point=VECTOR_ENTRY_POINT,
                                max_episode_steps=steps, reward_threshold=threshold)
 
 

@@ -4,7 +4,8 @@
 
 Each line: microseconds per ``env.step`` (with gymnasium's wrappers from ``make``,
 alternating actions, resets included when an episode ends), best of 3 runs, wall
-clock and process CPU time (the latter is steadier on a shared machine).
+clock and process CPU time (the latter is steadier on a shared machine); then the
+vector environments (``gym.make_vec``) per sub-environment step.
 """
 from __future__ import annotations
 
@@ -65,6 +66,20 @@ def main(argv=None) -> None:
     for engine in ("reference", "batched"):
         print(f"VM step via Simulation.inject/get, engine={engine}: "
               f"{public_api_us(args.steps, engine):.1f} us/step")
+    import numpy as np
+    for env_id, mode in (("CartPole-v0", "vector_entry_point"), ("ucc/CartPole-v0", None)):
+        for n in (16, 256, 1024):
+            v = gym.make_vec(env_id, num_envs=n, vectorization_mode=mode)
+            v.reset(seed=0)
+            acts = [np.arange(n) % 2, 1 - np.arange(n) % 2]
+            k = max(args.steps // 20, 20)
+            t, c = time.perf_counter(), time.process_time()
+            for i in range(k):
+                v.step(acts[i & 1])
+            wall = (time.perf_counter() - t) / k / n * 1e6
+            cpu = (time.process_time() - c) / k / n * 1e6
+            print(f"make_vec({env_id}, num_envs={n}): {wall:.2f} us per env-step "
+                  f"({cpu:.2f} us CPU)")
 
 
 if __name__ == "__main__":
