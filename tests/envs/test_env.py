@@ -151,6 +151,17 @@ def test_reset_to_a_given_state(env):
     assert r == 1.0 and not term and o[0] == pytest.approx(1 / 4096)
 
 
+def test_state_attribute_like_gymnasiums(env):
+    env.reset(seed=0)
+    env.state = np.array([0.5, 0.25, -0.1, 0.0])
+    assert env.q12_state == (2048, 1024, -410, 0)
+    assert np.array_equal(env.state, np.array([2048, 1024, -410, 0]) / 4096)
+    o, r, term, _, _ = env.step(0)
+    assert not term and o[0] == pytest.approx((2048 + round(1024 * 0.02)) / 4096)
+    with pytest.raises(ValueError, match="outside"):
+        env.state = [9.0, 0, 0, 0]
+
+
 @pytest.mark.parametrize("bad", [[0.0, 0.0, 0.0], [0, 0, float("nan"), 0], "abcd",
                                  [5.0, 0, 0, 0], [0, 0, 0.6, 0], [0, 17.0, 0, 0], None])
 def test_bad_reset_state_is_a_clear_error(env, bad):

@@ -150,8 +150,17 @@ class VMCartPoleEnv(gym.Env):
 
     @property
     def state(self) -> np.ndarray | None:
-        """The state in SI units (float64, exactly the Q12 values / 4096)."""
+        """The state in SI units (float64, exactly the Q12 values / 4096).  Assigning
+        to it, as one does with gymnasium's CartPoleEnv, writes the neuron's registers
+        (rounded to Q12, like ``reset(options={"state": ...})`` but keeping the
+        episode's bookkeeping)."""
         return None if self._q is None else np.array(self._q, dtype=np.float64) / ONE
+
+    @state.setter
+    def state(self, value) -> None:
+        q = self._parse_state(value)
+        self._set_state(q)
+        self._q = q
 
     def _obs(self) -> np.ndarray:
         return (np.array(self._q, dtype=np.float64) / ONE).astype(np.float32)
