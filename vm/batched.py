@@ -42,6 +42,7 @@ class BatchedEngine:
         self.seeds_u64 = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds],
                                   dtype=np.uint64)
         self.skipped = 0
+        self._vars: dict[int, frozenset] = {}
 
     # ------------------------------------------------------------ one step
     def step(self) -> None:
@@ -84,11 +85,15 @@ class BatchedEngine:
                         add((name, k), ps.pending[k].copy())
                 ps.pending[...] = 0
                 ps.has_pending = False
+        any_sent: dict[tuple[str, int], bool] = {}
         for cs in st.conns:
             c = cs.conn
             pre = st.pops[c.pre]
             sent = pre.dsent[c.pre_port]
-            if not sent.any():
+            k = (c.pre, c.pre_port)
+            if k not in any_sent:
+                any_sent[k] = bool(sent.any())
+            if not any_sent[k]:
                 continue
             payload = np.where(sent, pre.dout[c.pre_port], 0)          # (A, P)
             if c.plastic:
@@ -265,7 +270,9 @@ class BatchedEngine:
             memo = cs.__dict__.setdefault("memo", {})
             dense = bool(c.mask.all())
             for ri, rule in enumerate(c.learning.rules):
-                names = rule.variables()
+                names = self._vars.get(id(rule))
+                if names is None:
+                    names = self._vars[id(rule)] = frozenset(rule.variables())
                 ys = sorted(v for v in names if v[0] == "y")
                 key = (tuple(step % (1 << int(v[1:])) == 0 for v in sorted(names)
                              if v[0] == "u"),
