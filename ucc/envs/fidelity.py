@@ -58,10 +58,12 @@ def threshold_states(rng: np.random.Generator, n: int) -> np.ndarray:
     s = random_states(rng, n)
     near_x = rng.random(n) < 0.5
     sign = rng.choice([-1.0, 1.0], n)
-    s[near_x, 0] = sign[near_x] * (X_LIMIT - s[near_x, 1] * TAU + rng.normal(0, 0.002,
-                                                                             near_x.sum()))
-    s[~near_x, 2] = sign[~near_x] * (THETA_LIMIT - s[~near_x, 3] * TAU
-                                     + rng.normal(0, 0.001, (~near_x).sum()))
+    far = ~near_x
+    # x' = x + tau x_dot lands within a few mm (theta': mrad) of +-threshold
+    s[near_x, 0] = (sign[near_x] * X_LIMIT - s[near_x, 1] * TAU
+                    + rng.normal(0, 0.002, near_x.sum()))
+    s[far, 2] = (sign[far] * THETA_LIMIT - s[far, 3] * TAU
+                 + rng.normal(0, 0.001, far.sum()))
     s[:, 0] = np.clip(s[:, 0], -3.9, 3.9)
     s[:, 2] = np.clip(s[:, 2], -0.45, 0.45)
     return s
