@@ -86,6 +86,8 @@ class BatchedEngine:
                 ps.pending[...] = 0
                 ps.has_pending = False
         any_sent: dict[tuple[str, int], bool] = {}
+        payloads: dict[tuple[str, int], np.ndarray] = {}
+        floats: dict[tuple[str, int], np.ndarray] = {}
         for cs in st.conns:
             c = cs.conn
             pre = st.pops[c.pre]
@@ -95,14 +97,19 @@ class BatchedEngine:
                 any_sent[k] = bool(sent.any())
             if not any_sent[k]:
                 continue
-            payload = np.where(sent, pre.dout[c.pre_port], 0)          # (A, P)
+            payload = payloads.get(k)
+            if payload is None:
+                payload = payloads[k] = np.where(sent, pre.dout[c.pre_port], 0)   # (A, P)
             if c.plastic:
                 contrib = np.einsum("aqp,ap->aq", cs.W, payload)
             elif cs.gather is not None:
                 src, w = cs.gather
                 contrib = payload[:, src] * w
             elif cs.exact_f64:
-                contrib = (payload.astype(np.float64) @ cs.Wt).astype(I64)
+                pf = floats.get(k)
+                if pf is None:
+                    pf = floats[k] = payload.astype(np.float64)
+                contrib = (pf @ cs.Wt).astype(I64)
             else:
                 contrib = payload @ cs.W.T
             add((c.post, c.post_port), contrib)
