@@ -13,12 +13,14 @@ from __future__ import annotations
 import numpy as np
 
 from .batched import BatchedEngine
+from .compiled import CompiledEngine
 from .program import resolve_register
 from .reference import ReferenceEngine
 from .spec import Network, Probe, resolve_probe
 from .state import State
 
-ENGINES = {"reference": ReferenceEngine, "batched": BatchedEngine}
+ENGINES = {"reference": ReferenceEngine, "batched": BatchedEngine,
+           "compiled": CompiledEngine}
 
 
 MAX_STATE_BYTES = 8 << 30
@@ -51,8 +53,8 @@ class Simulation:
         self.seed = seed if seed is not None else net.seed
         self.state = State(net, self.agents, self.seed)
         if engine not in ENGINES:
-            raise ValueError(f"unknown engine '{engine}' (reference or batched)")
-        kw = {"skip_idle": skip_idle} if engine == "batched" else {}
+            raise ValueError(f"unknown engine '{engine}' (reference, batched or compiled)")
+        kw = {"skip_idle": skip_idle} if engine in ("batched", "compiled") else {}
         self.engine = ENGINES[engine](self.state, strict=strict, trace=trace, **kw)
         self.probes: list[Probe] = list(net.probes)
         for key in probes or []:
@@ -72,6 +74,16 @@ class Simulation:
 
     def run(self, steps: int, progress=None) -> None:
         """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step."""
+        fast = getattr(self.engine, "run", None)
+        if fast is not None and not self.probes:
+            done = 0
+            while done < steps:                  # in C, without Python between steps
+                k = steps - done if progress is None else min(steps - done, 1000)
+                fast(k)
+                done += k
+                if progress is not None:
+                    progress(k)
+            return
         for _ in range(steps):
             self.step()
             if progress is not None:

@@ -1,0 +1,211 @@
+"""The compiled engine: the network translated to C (ucc.backend.cgen), built with the
+system C compiler, run through ctypes on the State's own numpy arrays.
+
+State stays the single source of truth: the C code reads and writes ``regs``, ``acc``,
+``out``/``sent`` (both buffers of the swap), ``traces``, the overflow counters, weights
+and tags in place, so ``Simulation.get/set/inject/weights`` keep working between steps.
+``step()`` runs one step; ``run(n)`` runs n steps in one call (agents in parallel with
+OpenMP when there are many; ``UCC_THREADS`` caps the thread count).
+
+Built libraries are cached in ``$UCC_CACHE`` (default ``~/.cache/ucc``) under the SHA-256
+of the generated source and the compiler flags, written atomically.  Without a C compiler
+:class:`CompilerUnavailable` is raised (``vm.sim`` callers may fall back to ``batched``).
+
+Skipping work (exact): a population's agent slice is skipped when its input is all zero
+and its last run with all-zero input changed nothing (no register, trace, counter or
+spike); a plastic connection's agent is skipped when its rules' last evaluation changed
+nothing and x0, the traces read and the uK pattern are the same as then (nearest
+rounding only).  ``Simulation.set`` (ps.idle = False) and ``set_weights`` (drops
+``cs.memo``) invalidate these.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ucc.backend import cgen
+
+from .faults import fault_from
+from .state import State
+
+I64 = np.int64
+FLAGS = ["-O2", "-shared", "-fPIC", "-fopenmp", "-w"]
+_LIBS: dict[str, ctypes.CDLL] = {}
+
+
+class CompilerUnavailable(RuntimeError):
+    """No working C compiler: use the batched engine instead."""
+
+
+def cache_dir() -> Path:
+    d = os.environ.get("UCC_CACHE")
+    return Path(d) if d else Path.home() / ".cache" / "ucc"
+
+
+def compiler() -> str:
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if not cc or not shutil.which(cc):
+        raise CompilerUnavailable("the compiled engine needs a C compiler (cc/gcc) on PATH; "
+                                  "use --engine batched")
+    return cc
+
+
+def build(source: str) -> tuple[ctypes.CDLL, float]:
+    """Compile (or fetch from the cache) and load; returns (library, seconds spent)."""
+    import time
+    cc = compiler()
+    key = hashlib.sha256((source + "\0" + " ".join(FLAGS) + "\0" + cc).encode()).hexdigest()
+    if key in _LIBS:
+        return _LIBS[key], 0.0
+    d = cache_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    so = d / f"ucc-{key[:32]}.so"
+    t0 = time.perf_counter()
+    if not so.exists():
+        with tempfile.TemporaryDirectory(dir=d) as tmp:
+            src = Path(tmp) / "net.c"
+            src.write_text(source)
+            tmp_so = Path(tmp) / "net.so"
+            r = subprocess.run([cc, *FLAGS, "-o", str(tmp_so), str(src)],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                raise CompilerUnavailable(f"C compilation failed ({cc}):\n{r.stderr[-2000:]}")
+            os.replace(tmp_so, so)
+    lib = ctypes.CDLL(str(so))
+    lib.ucc_run.restype = ctypes.c_int
+    lib.ucc_run.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    _LIBS[key] = lib
+    return lib, time.perf_counter() - t0
+
+
+def _threads() -> int:
+    v = os.environ.get("UCC_THREADS")
+    if v and v.isdigit():
+        return max(1, int(v))
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+               else os.cpu_count() or 1)
+
+
+class CompiledEngine:
+    name = "compiled"
+
+    def __init__(self, state: State, strict: bool = False, trace=None, skip_idle: bool = True):
+        if trace is not None:
+            raise ValueError("the compiled engine does not trace; use the reference engine")
+        self.st = state
+        self.strict = strict
+        self.skip_idle = skip_idle
+        net = state.net
+        A = state.agents
+        self.pops = list(state.pops.values())
+        self.conns = list(state.conns)
+        src, layout = cgen.generate(net, self.pops, self.conns)
+        self.source = src
+        self.lib, self.compile_seconds = build(src)
+        # engine-side arrays (flags and memos), per population / connection
+        T = max(net.profile.traces, 1)
+        self.aux = []
+        for ps in self.pops:
+            N = ps.pop.size
+            ps_aux = {"idle": np.zeros(A, np.uint8), "dirty": np.ones(A, np.uint8),
+                      "sdirty": np.ones((A, 2), np.uint8)}
+            self.aux.append(ps_aux)
+        self.caux = []
+        for cs in self.conns:
+            Q, Pn = cs.conn.mask.shape
+            self.caux.append({"mvalid": np.zeros(A, np.uint8), "mu": np.zeros(A, I64),
+                              "mx": np.zeros((A, Pn), np.uint8),
+                              "my": np.zeros((A, T, Q), I64),
+                              "T": cs.T if cs.T is not None else np.zeros(1, I64)})
+        self.seeds = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds], dtype=np.uint64)
+        self.hp = np.zeros(max(len(self.pops), 1), np.uint8)
+        self.io = np.zeros(8, I64)
+        self.faults = np.zeros((A, 5), I64)
+        # Python's ps.out is buffer 0 at start; parity 1 means ps.out is buffer 1
+        self.buf = [(ps.out, ps.dout, ps.sent, ps.dsent) for ps in self.pops]
+        self.parity = 0
+        self.threads = _threads()
+        keep = []
+        ptrs = (ctypes.c_void_p * max(len(layout.slots), 1))()
+        for s, key in enumerate(layout.slots):
+            arr = self._array(key)
+            if not (arr.flags.c_contiguous and arr.dtype.itemsize in (1, 8)):
+                raise cgen.CodegenError(f"state array {key} is not C-contiguous")
+            keep.append(arr)
+            ptrs[s] = arr.ctypes.data
+        self._keep = keep
+        self.ptrs = ptrs
+        self.skipped = 0
+
+    def _array(self, key):
+        if key[0] == "seeds":
+            return self.seeds
+        if key[0] == "hp":
+            return self.hp
+        kind, idx, f = key
+        if kind == "pop":
+            ps = self.pops[idx]
+            if f in self.aux[idx]:
+                return self.aux[idx][f]
+            out, dout, sent, dsent = ps.out, ps.dout, ps.sent, ps.dsent
+            m = {"out0": out, "out1": dout, "sent0": sent, "sent1": dsent}
+            arr = m[f] if f in m else getattr(ps, f)
+        else:
+            cs = self.conns[idx]
+            arr = self.caux[idx][f] if f in self.caux[idx] else getattr(cs, f)
+        if arr.dtype == np.bool_:
+            return arr
+        if arr.dtype != I64 and arr.dtype != np.uint8:
+            raise cgen.CodegenError(f"state array {key} has dtype {arr.dtype}")
+        return arr
+
+    # ------------------------------------------------------------ running
+    def step(self) -> None:
+        self.run(1)
+
+    def run(self, steps: int) -> None:
+        if steps <= 0:
+            return
+        st = self.st
+        for k, ps in enumerate(self.pops):
+            if ps.has_pending:
+                self.hp[k] = 1
+                ps.has_pending = False
+            else:
+                self.hp[k] = 0
+            if not ps.idle or not self.skip_idle:
+                self.aux[k]["idle"][:] = 0
+            ps.idle = True
+        for c, cs in enumerate(self.conns):
+            if "memo" not in cs.__dict__ or not self.skip_idle:
+                self.caux[c]["mvalid"][:] = 0
+                cs.__dict__["memo"] = {}
+        io = self.io
+        io[0], io[1], io[2], io[3] = st.step, self.parity, int(self.strict), self.threads
+        io[4], io[5] = st.agents, steps
+        bad = self.lib.ucc_run(self.ptrs, io.ctypes.data, self.faults.ctypes.data)
+        if bad:
+            f = self.faults
+            hit = [(int(f[a, 0]), int(f[a, 2]), a, int(f[a, 3])) for a in range(st.agents)
+                   if f[a, 1]]
+            step, k, a, n = min(hit)
+            kind = "overflow" if f[a, 1] == 1 else "cycles"
+            done = step - st.step + 1           # begin_step ran for the faulting step
+            self._advance(done, step)
+            raise fault_from(kind, self.pops[k], n, a, step, int(f[a, 4]), st.net.profile)
+        self._advance(steps, st.step + steps)
+
+    def _advance(self, swaps: int, step: int) -> None:
+        self.st.step = step
+        if swaps & 1:
+            self.parity ^= 1
+            for ps in self.pops:
+                ps.dout, ps.out = ps.out, ps.dout
+                ps.dsent, ps.sent = ps.sent, ps.dsent
