@@ -60,9 +60,11 @@ def _guard(fn):
               help="Seed S; agent k gets S+k (default: 'seed' in the file, else 0).")
 @click.option("--agents", type=click.IntRange(1), default=None,
               help="Independent agents run side by side (default: 'agents' in the file).")
-@click.option("--engine", type=click.Choice(["reference", "batched"]), default=None,
+@click.option("--engine", type=click.Choice(["reference", "batched", "compiled"]),
+              default=None,
               help="reference: the plain oracle; batched: all agents on arrays "
-                   "(default; reference with --trace).")
+                   "(default; reference with --trace); compiled: the network as C "
+                   "(needs a C compiler).")
 @click.option("--probe", "probes", multiple=True, metavar="POP.REG",
               help="Record a register or port every step (repeatable).")
 @click.option("--trace", is_flag=True, help="Print every instruction, register write and "
@@ -93,7 +95,7 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
 
     if steps is not None and updates is not None:
         raise click.UsageError("give --steps or --updates, not both")
-    if trace and engine == "batched":
+    if trace and engine in ("batched", "compiled"):
         raise click.UsageError("--trace prints the reference interpreter's execution; "
                                "use --engine reference")
     engine = engine or ("reference" if trace else "batched")
@@ -112,6 +114,8 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
                          trace=click.echo if trace else None, probes=list(probes))
     except KeyError as e:
         raise _user(f"--probe: {e.args[0]}") from None
+    except RuntimeError as e:                  # vm.compiled.CompilerUnavailable
+        raise _user(f"--engine compiled: {e}") from None
     if policy is not None:
         from ucc.qlearn import load_policy
         load_policy(sim, network, policy)
