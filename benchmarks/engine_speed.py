@@ -1,0 +1,117 @@
+"""Agent-updates per second of the three VM engines on the paper's training circuit.
+
+    python benchmarks/engine_speed.py [--net programs/qlearn.yaml] [--budget 60]
+
+An update is one turn of the gating ring (gating.period steps, 9 for qlearn.yaml).  For
+each engine and agent count (1, 100, 10,000) the script first runs a short probe to
+estimate the rate, skips combinations whose measured run would take longer than
+--budget seconds, then times Simulation.run (no probes: the compiled engine stays in C).
+Compile time of the compiled engine is reported separately (cold: an empty cache).
+Not a test; numbers depend on the machine and its load.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from vm import Simulation, load_network  # noqa: E402
+
+
+def rate(net, engine, agents, updates, seed=1):
+    sim = Simulation(net, agents=agents, seed=seed, engine=engine)
+    period = net.gating.period if net.gating else 1
+    t0 = time.perf_counter()
+    sim.run(updates * period)
+    dt = time.perf_counter() - t0
+    return agents * updates / dt, dt
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--net", default=str(ROOT / "programs" / "qlearn.yaml"))
+    ap.add_argument("--budget", type=float, default=60.0,
+                    help="skip a combination expected to take longer (seconds)")
+    ap.add_argument("--agents", default="1,100,10000")
+    ap.add_argument("--max-updates", type=int, default=20_000,
+                    help="cap per run (qlearn halts its ring at a score of 500, after which "
+                         "updates are nearly free: keep runs shorter than that)")
+    ap.add_argument("--engines", default="reference,batched,compiled")
+    args = ap.parse_args(argv)
+    net = load_network(args.net)
+    engines = args.engines.split(",")
+    counts = [int(x) for x in args.agents.split(",")]
+
+    if "compiled" in engines:
+        from vm.compiled import CompiledEngine
+        from vm.state import State
+        with tempfile.TemporaryDirectory() as d:
+            old = os.environ.get("UCC_CACHE")
+            os.environ["UCC_CACHE"] = d
+            import vm.compiled as C
+            C._LIBS.clear()
+            t0 = time.perf_counter()
+            eng = CompiledEngine(State(net, 1, 0))
+            total = time.perf_counter() - t0
+            if old is None:
+                del os.environ["UCC_CACHE"]
+            else:
+                os.environ["UCC_CACHE"] = old
+            C._LIBS.clear()
+        print(f"compiled engine: code generation + C compile {total:.2f} s "
+              f"(cc {eng.compile_seconds:.2f} s, {eng.source.count(chr(10))} lines of C); "
+              f"cached afterwards")
+        CompiledEngine(State(net, 1, 0))          # warm the real cache
+
+    results: dict[tuple[str, int], float | None] = {}
+    last: dict[str, float] = {}
+    for A in counts:
+        for e in engines:
+            if e in last and A / last[e] > args.budget / 2:
+                results[(e, A)] = None         # one update would take too long
+                continue
+            # probe: a few updates, then size the timed run to ~budget/4
+            probe_updates = 2 if e == "reference" else (5 if e == "batched" else 200)
+            probe_updates = max(1, probe_updates // max(1, A // 100))
+            r, dt = rate(net, e, A, probe_updates)
+            want = int(r * args.budget / 4 / A)
+            if A * 1 / r > args.budget:
+                results[(e, A)] = None
+                continue
+            updates = max(probe_updates, min(want, args.max_updates))
+            r, dt = rate(net, e, A, updates)
+            results[(e, A)] = r
+            last[e] = r
+            print(f"  {e:<9} agents={A:<6} {updates:>7} updates in {dt:7.2f} s: "
+                  f"{r:14,.0f} agent-updates/s", flush=True)
+
+    print()
+    head = f"{'agents':>7}" + "".join(f"{e:>16}" for e in engines)
+    if "compiled" in engines:
+        head += "".join(f"{'compiled/' + e:>20}" for e in engines if e != "compiled")
+    print("agent-updates per second (" + Path(args.net).name + ")")
+    print(head)
+    for A in counts:
+        row = f"{A:>7}"
+        for e in engines:
+            r = results.get((e, A))
+            row += f"{'skipped' if r is None else f'{r:,.0f}':>16}"
+        if "compiled" in engines:
+            c = results.get(("compiled", A))
+            for e in engines:
+                if e == "compiled":
+                    continue
+                r = results.get((e, A))
+                row += f"{'-' if not r or not c else f'{c / r:,.1f}x':>20}"
+        print(row)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
