@@ -140,7 +140,7 @@ def load_policy(sim, net, path: str) -> Policy:
     if np.any(qi != q) or qi.min() < lo or qi.max() > hi:
         raise error("E1142", f"{path}: Q-values must be integers in [{lo}, {hi}] to be "
                              f"weights of the {net.profile.name} profile")
-    sim.set_weights(pol["connection"], np.broadcast_to(qi, (sim.agents,) + qi.shape))
+    sim.set_weights(pol["connection"], qi)             # the same table for every agent
     return policy
 
 
