@@ -81,6 +81,11 @@ def guarded(fn: Callable) -> Callable:
             emit(e.diagnostics, fmt)
         except ProfileError as e:
             emit([Diagnostic("error", "E0912", str(e))], fmt)
+        except BrokenPipeError:
+            # the reader went away (`ucc ... | head`): stop quietly, as Unix tools do
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            sys.exit(1)
         except OSError as e:
             emit([Diagnostic("error", "E0910", _os_message(e))], fmt)
         except KeyboardInterrupt:
