@@ -31,6 +31,9 @@ LAZY_COMMANDS: dict[str, str] = {
     "run": "vm.cli:run",
     "eval": "ucc.evalcmd:eval_cmd",
     "map": "ucc.mapping:map_cmd",
+    "experiment": "ucc.experiment.cli:experiment_cmd",
+    "report": "ucc.experiment.report:report_cmd",
+    "render": "ucc.experiment.render:render_cmd",
 }
 
 CLI_CODES = {

@@ -1,0 +1,293 @@
+"""The experiment grid and its resumable record, ``DIR/agents.csv``.
+
+For each platform and budget, agents ``k = 0 .. agents-1`` are trained with seed
+``S + k`` (the same seeds for every budget: independent runs per budget, as in the
+paper) and judged greedily in gymnasium's ``CartPole-v0`` over ``trials`` episodes,
+seeded ``EVAL_SEED_BASE + S + k`` (the same start states for an agent index on every
+platform and budget).  One row per agent is appended to ``agents.csv`` as soon as the
+agent is judged (flush + fsync); an interrupted run is resumed by running the same
+command again: rows already present are skipped, a half-written last line is dropped.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+PLATFORMS = ("vm", "cpu")
+EVAL_SEED_BASE = 1_000_000
+FORMAT = "ucc-experiment/1"
+COLUMNS = ["platform", "budget", "seed", "updates", "early_stop", "mean_score", "solved",
+           "min_score", "max_score", "train_seconds", "eval_seed", "policy"]
+
+
+class ExperimentError(ValueError):
+    """Bad parameters or an unusable output folder (reported before any work)."""
+
+
+def resolve_network(name: str) -> str:
+    """A network path as given, or else relative to the ucc checkout (programs/...)."""
+    p = Path(name)
+    if p.exists():
+        return str(p.resolve())
+    q = Path(__file__).resolve().parents[2] / name
+    if q.exists():
+        return str(q)
+    raise ExperimentError(f"--network {name}: no such file")
+
+
+def parse_budgets(text: str) -> list[int]:
+    """``START:STOP:STEP`` (inclusive of STOP) or a comma list ``10000,50000``."""
+    text = text.strip()
+    try:
+        if ":" in text:
+            parts = [int(p) for p in text.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, step = parts
+            if step <= 0:
+                raise ExperimentError(f"--budgets {text}: the step must be positive")
+            out = list(range(start, stop + 1, step))
+        else:
+            out = [int(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise ExperimentError(f"--budgets {text!r}: expected START:STOP:STEP or a comma "
+                              f"list of integers, e.g. 10000:100000:10000") from None
+    if not out:
+        raise ExperimentError(f"--budgets {text}: no budgets in this range")
+    bad = [b for b in out if b <= 0]
+    if bad:
+        raise ExperimentError(f"--budgets {text}: a budget must be a positive number of "
+                              f"updates, got {bad[0]}")
+    if len(set(out)) != len(out):
+        raise ExperimentError(f"--budgets {text}: a budget is repeated")
+    return out
+
+
+def parse_platforms(text: str) -> list[str]:
+    out = [p.strip().lower() for p in text.split(",") if p.strip()]
+    if not out:
+        raise ExperimentError("--platform: name at least one of vm, cpu")
+    for p in out:
+        if p not in PLATFORMS:
+            raise ExperimentError(f"--platform: unknown platform {p!r}; choose from "
+                                  f"{', '.join(PLATFORMS)} (comma-separated)")
+    if len(set(out)) != len(out):
+        raise ExperimentError("--platform: a platform is repeated")
+    return out
+
+
+@dataclass
+class Params:
+    agents: int = 100
+    budgets: list[int] = field(default_factory=lambda: list(range(10_000, 100_001, 10_000)))
+    platforms: list[str] = field(default_factory=lambda: list(PLATFORMS))
+    seed: int = 0
+    trials: int = 100
+    env: str = "CartPole-v0"
+    network: str = "programs/qlearn.yaml"
+
+    def to_json(self) -> dict:
+        return {"format": FORMAT, **asdict(self), "eval_seed_base": EVAL_SEED_BASE}
+
+
+# ------------------------------------------------------------------ the record
+def read_rows(path: Path, repair: bool = False) -> list[dict]:
+    """Rows of agents.csv.  A last line without its newline (a kill mid-write) or with
+    the wrong number of fields is dropped; with ``repair`` it is cut from the file."""
+    if not path.exists():
+        return []
+    data = path.read_bytes()
+    keep = len(data)
+    if data and not data.endswith(b"\n"):
+        keep = data.rfind(b"\n") + 1
+    text = data[:keep].decode("utf-8", errors="replace")
+    lines = text.splitlines(keepends=True)
+    rows = []
+    if lines:
+        reader = csv.reader(io.StringIO(text))
+        header = next(reader, None)
+        if header != COLUMNS:
+            raise ExperimentError(f"{path}: not an agents.csv of this version (header "
+                                  f"{header!r})")
+        for rec in reader:
+            if len(rec) != len(COLUMNS):
+                continue
+            try:
+                rows.append(_typed(dict(zip(COLUMNS, rec))))
+            except ValueError:
+                continue
+    if repair and keep != len(data):
+        with open(path, "r+b") as f:
+            f.truncate(keep)
+            f.flush()
+            os.fsync(f.fileno())
+    return rows
+
+
+def _typed(r: dict) -> dict:
+    return {"platform": r["platform"], "budget": int(r["budget"]), "seed": int(r["seed"]),
+            "updates": int(r["updates"]), "early_stop": r["early_stop"] == "True",
+            "mean_score": float(r["mean_score"]), "solved": r["solved"] == "True",
+            "min_score": int(r["min_score"]), "max_score": int(r["max_score"]),
+            "train_seconds": float(r["train_seconds"]), "eval_seed": int(r["eval_seed"]),
+            "policy": r["policy"]}
+
+
+class Record:
+    """Append-only agents.csv: one line per agent, flushed and fsynced."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        new = not path.exists() or path.stat().st_size == 0
+        self.f = open(path, "a", newline="", encoding="utf-8")
+        self.w = csv.writer(self.f, lineterminator="\n")
+        if new:
+            self.w.writerow(COLUMNS)
+            self._sync()
+
+    def _sync(self):
+        self.f.flush()
+        os.fsync(self.f.fileno())
+
+    def append(self, row: dict) -> None:
+        self.w.writerow([row[c] for c in COLUMNS])
+        self._sync()
+
+    def close(self):
+        self.f.close()
+
+
+# ------------------------------------------------------------------ preparing DIR
+def prepare(out: Path, params: Params) -> list[dict]:
+    """Check the folder and its experiment.json; return the rows already done."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ExperimentError(f"--out {out}: cannot create the folder ({e.strerror})") \
+            from None
+    if not out.is_dir():
+        raise ExperimentError(f"--out {out}: not a folder")
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ExperimentError(f"--out {out}: the folder is not writable")
+    meta_path = out / "experiment.json"
+    want = params.to_json()
+    csv_path = out / "agents.csv"
+    if meta_path.exists():
+        try:
+            have = json.loads(meta_path.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as e:
+            raise ExperimentError(f"{meta_path}: unreadable ({e})") from None
+        diff = [k for k in want if have.get(k) != want[k]]
+        if diff:
+            k = diff[0]
+            raise ExperimentError(
+                f"--out {out} holds another experiment: its {k} is {have.get(k)!r}, this "
+                f"run's is {want[k]!r} (experiment.json); resume it with the same "
+                f"parameters or choose another --out")
+    elif csv_path.exists() and csv_path.stat().st_size:
+        raise ExperimentError(f"--out {out}: has an agents.csv but no experiment.json; "
+                              f"choose another --out")
+    else:
+        from ucc.baseline.policy import write_json_atomic
+        write_json_atomic(meta_path, want)
+    rows = read_rows(csv_path, repair=True)
+    return rows
+
+
+# ------------------------------------------------------------------ tasks
+@dataclass
+class Task:
+    platform: str
+    budget: int
+    seeds: list[int]             # contiguous
+    out: str                     # DIR (absolute)
+    trials: int
+    env: str
+    network: str
+    threads: int = 1
+
+
+def plan(params: Params, done: set, out: Path, vm_chunk: int = 20, cpu_chunk: int = 1,
+         threads: int = 1) -> list[Task]:
+    """Tasks for the agents not yet in agents.csv: contiguous runs of seeds, cut into
+    chunks (VM: one compiled Simulation per chunk; CPU: one agent per task)."""
+    tasks = []
+    for platform in params.platforms:
+        size = vm_chunk if platform == "vm" else cpu_chunk
+        for budget in params.budgets:
+            todo = [params.seed + k for k in range(params.agents)
+                    if (platform, budget, params.seed + k) not in done]
+            runs, cur = [], []
+            for s in todo:
+                if cur and (s != cur[-1] + 1 or len(cur) >= size):
+                    runs.append(cur)
+                    cur = []
+                cur.append(s)
+            if cur:
+                runs.append(cur)
+            tasks += [Task(platform, budget, r, str(out.resolve()), params.trials,
+                           params.env, resolve_network(params.network), threads) for r in runs]
+    # the longest tasks first keeps the pool busy to the end
+    tasks.sort(key=lambda t: -t.budget * len(t.seeds))
+    return tasks
+
+
+def policy_relpath(platform: str, budget: int, seed: int) -> str:
+    return f"policies/{platform}/{budget}/seed-{seed}.json"
+
+
+def run_task(task: Task) -> list[dict]:
+    """Train and judge the agents of one task (in a worker); write their policies and
+    return their rows."""
+    if task.threads > 0:
+        os.environ["UCC_THREADS"] = str(task.threads)
+    from ucc.baseline.evaluate import evaluate
+    from ucc.baseline.policy import write
+    out = Path(task.out)
+    folder = out / "policies" / task.platform / str(task.budget)
+    folder.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    if task.platform == "vm":
+        policies = _train_vm(task)
+    else:
+        policies = _train_cpu(task)
+    per_agent = (time.perf_counter() - t0) / len(task.seeds)
+    rows = []
+    for pol in policies:
+        seed = int(pol.meta["seed"])
+        rel = policy_relpath(task.platform, task.budget, seed)
+        write(out / rel, pol)
+        ev = evaluate(pol, trials=task.trials, seed=EVAL_SEED_BASE + seed, env_id=task.env)
+        rows.append({"platform": task.platform, "budget": task.budget, "seed": seed,
+                     "updates": int(pol.meta["updates"]),
+                     "early_stop": bool(pol.meta["early_stop"]),
+                     "mean_score": round(ev.mean, 4), "solved": bool(ev.solved),
+                     "min_score": int(min(ev.scores)), "max_score": int(max(ev.scores)),
+                     "train_seconds": round(per_agent, 3),
+                     "eval_seed": EVAL_SEED_BASE + seed, "policy": rel})
+    return rows
+
+
+def _train_vm(task: Task):
+    from vm.loader import load_network
+    from vm.sim import Simulation
+    from ucc.qlearn import export_policies
+    net = load_network(task.network)
+    sim = Simulation(net, agents=len(task.seeds), seed=task.seeds[0], engine="compiled")
+    sim.run(task.budget * net.gating.period)
+    meta = {"platform": "vm", "network": task.network, "engine": "compiled",
+            "turns_requested": task.budget, "budget": task.budget}
+    return export_policies(sim, net, meta)
+
+
+def _train_cpu(task: Task):
+    from ucc.baseline.qlearn import Config, train
+    out = []
+    for s in task.seeds:
+        out.append(train(Config(updates=task.budget), s).policy())
+    return out
