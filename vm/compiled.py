@@ -36,7 +36,11 @@ from .faults import fault_from
 from .state import State
 
 I64 = np.int64
-FLAGS = ["-O2", "-shared", "-fPIC", "-fopenmp", "-w"]
+# -O2 by default.  -O3 -march=native (UCC_COPT="-O3 -march=native") ran qlearn.yaml ~15%
+# faster and passed tests/engines bit for bit, but compiles 2.5x slower (5 s vs 2 s).
+# The generated C is integer-only and free of undefined behaviour, so any level is exact;
+# the cache key includes the flags and the CPU's identity (-march=native is machine-specific).
+FLAGS = (os.environ.get("UCC_COPT") or "-O2").split() + ["-shared", "-fPIC", "-fopenmp", "-w"]
 _LIBS: dict[str, ctypes.CDLL] = {}
 
 
@@ -57,11 +61,26 @@ def compiler() -> str:
     return cc
 
 
+def _cpu_id() -> str:
+    import platform
+    ident = platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith(("model name", "flags")):
+                ident += line
+                if line.startswith("flags"):
+                    break
+    except OSError:
+        pass
+    return ident
+
+
 def build(source: str) -> tuple[ctypes.CDLL, float]:
     """Compile (or fetch from the cache) and load; returns (library, seconds spent)."""
     import time
     cc = compiler()
-    key = hashlib.sha256((source + "\0" + " ".join(FLAGS) + "\0" + cc).encode()).hexdigest()
+    key = hashlib.sha256((source + "\0" + " ".join(FLAGS) + "\0" + cc + "\0" + _cpu_id()
+                          ).encode()).hexdigest()
     if key in _LIBS:
         return _LIBS[key], 0.0
     d = cache_dir()

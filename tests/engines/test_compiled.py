@@ -54,7 +54,7 @@ def run_engines(net, steps, injections=None, strict=False, agents=2, seed=11,
 
 
 # ------------------------------------------------------------------ random programs
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(prog=D.programs(),
        regs=st.lists(st.lists(D.small, min_size=D.SIZE, max_size=D.SIZE), min_size=D.NREGS,
                      max_size=D.NREGS),

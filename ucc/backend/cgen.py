@@ -255,6 +255,12 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
     out.append("    i64 lane = a * N + n;")
     if track:
         out.append("    i64 cyc = 0;")
+    g = _gate_prefix(ops, prof)
+    if g is not None:
+        # 'rdin rX, gate; bz rX, <end>': with a zero gate the lane only sets rX = 0
+        x, port = g
+        out.append(f"    if (acc[{port} * AN + lane] == 0) {{ if (regs[{x} * AN + lane] != 0) "
+                   f"{{ regs[{x} * AN + lane] = 0; chg = 1; }} continue; }}")
     for r in used:
         out.append(f"    i64 r{r} = regs[{r} * AN + lane];")
     body: list[str] = []
@@ -274,6 +280,20 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
     out.append("  return 0;")
     out.append("}")
     out.append("")
+
+
+def _gate_prefix(ops, prof):
+    """(rX, port) if the program starts 'rdin rX, port; bz rX, T' and T ends the program
+    (the usual gate check), within the cycle budget; else None."""
+    if len(ops) < 2 or ops[0].klass != READ or ops[1].ins.mnemonic != "bz":
+        return None
+    x, t = ops[0].rd, ops[1].target
+    if ops[1].ra != x or not (t >= len(ops) or ops[t].klass == END):
+        return None
+    cyc = ops[0].cycles + ops[1].cycles + (ops[t].cycles if t < len(ops) else 0)
+    if cyc > prof.cycle_budget:
+        return None
+    return int(x), int(ops[0].port)
 
 
 def _fault_macro() -> str:
@@ -519,11 +539,26 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
     o.append(f"      if (!({' && '.join(same)})) {{")
     o.append("        int changed = 0;")
     o.append(f"        i64 *clips = (i64 *)P[{pc['clips']}];")
+    # The last evaluation changed nothing (memo valid, same uK pattern, t and w as then):
+    # a synapse whose x0 and traces are also as then would change nothing again, so
+    # only synapses in a column whose x0 changed or a row whose traces changed run.
+    full = "1" if stoch else "!(mv[a] && mu[a] == upat)"
+    o.append(f"        const int full = {full};")
+    o.append(f"        uint8_t cx[{N1}], ry[{N2}];")
+    o.append("        if (!full) {")
+    if "x0" in names:
+        o.append(f"          for (int i = 0; i < {N1}; i++) cx[i] = mx[i] != xv[i];")
+    else:
+        o.append(f"          memset(cx, 0, {N1});")
+    o.append(f"          for (int j = 0; j < {N2}; j++) ry[j] = 0"
+             + "".join(f" || my[{(y - 1) * N2} + j] != yv{y}[j]" for y in ys) + ";")
+    o.append("        }")
     o.append(f"        for (int s2 = 0; s2 < (int)(sizeof c{c}_sj / sizeof c{c}_sj[0]); s2++) {{")
     o.append(f"          const int j = c{c}_sj[s2], i = c{c}_si[s2], f = j * {Pn} + i;")
     if not cn.mask.any():
         o[-2] = "        for (int s2 = 0; s2 < 0; s2++) {"
         o[-1] = "          const int j = 0, i = 0, f = 0;"
+    o.append("          if (!full && !cx[i] && !ry[j]) continue;")
     o.append("          i64 t = Tg[f], w = Wg[f], x0 = xv[i]; (void)x0; (void)j;")
     for y in ys:
         o.append(f"          const i64 y{y} = yv{y}[j];")
