@@ -82,14 +82,15 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
         raise fail("E0930", f"--platform vm: {e}") from None
 
     done = {(r["platform"], r["budget"], r["seed"]) for r in done_rows}
-    total = len(params.platforms) * len(params.budgets) * params.agents
+    total = (len(params.platforms) * len(params.budgets) + 1) * params.agents
     n_workers = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                             else os.cpu_count() or 1)
     threads = 1 if (executor == "dask" or n_workers > 1) else 0
     tasks = runner.plan(params, done, out, vm_chunk=chunk, threads=threads)
     todo = sum(len(t.seeds) for t in tasks)
     click.echo(f"{out}: {total} agents ({', '.join(params.platforms)} x "
-               f"{len(params.budgets)} budgets x {params.agents}), {total - todo} done, "
+               f"{len(params.budgets)} budgets x {params.agents}, and the random policy), "
+               f"{total - todo} done, "
                f"{todo} to do in {len(tasks)} tasks on "
                + (f"{n_workers} worker{'s' if n_workers > 1 else ''}" if executor == "local"
                   else f"dask {scheduler}"), err=True)

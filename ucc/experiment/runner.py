@@ -232,6 +232,13 @@ def plan(params: Params, done: set, out: Path, vm_chunk: int = 20, cpu_chunk: in
                 runs.append(cur)
             tasks += [Task(platform, budget, r, str(out.resolve()), params.trials,
                            params.env, resolve_network(params.network), threads) for r in runs]
+    # the random policy (an all-equal Q-table: every action a coin flip) at 0 updates,
+    # judged with the same trials and evaluation seeds: the 0 of the learning curves
+    todo = [params.seed + k for k in range(params.agents)
+            if ("random", 0, params.seed + k) not in done]
+    if todo:
+        tasks.append(Task("random", 0, todo, str(out.resolve()), params.trials, params.env,
+                          "", threads))
     # the longest tasks first keeps the pool busy to the end
     tasks.sort(key=lambda t: -t.budget * len(t.seeds))
     return tasks
@@ -252,7 +259,9 @@ def run_task(task: Task) -> list[dict]:
     folder = out / "policies" / task.platform / str(task.budget)
     folder.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    if task.platform == "vm":
+    if task.platform == "random":
+        policies = [random_policy(s) for s in task.seeds]
+    elif task.platform == "vm":
         policies = _train_vm(task)
     else:
         policies = _train_cpu(task)
@@ -271,6 +280,16 @@ def run_task(task: Task) -> list[dict]:
                      "train_seconds": round(per_agent, 3),
                      "eval_seed": EVAL_SEED_BASE + seed, "policy": rel})
     return rows
+
+
+def random_policy(seed: int):
+    """All-equal Q-values: greedy play breaks every tie at random (a uniform policy)."""
+    from ucc.baseline.policy import N_STATES, Policy
+    from ucc.baseline.qlearn import DEFAULT_THETA_DOT_EDGES, DEFAULT_THETA_EDGES
+    return Policy(edges=[list(DEFAULT_THETA_EDGES), list(DEFAULT_THETA_DOT_EDGES)],
+                  q=[[0] * N_STATES, [0] * N_STATES],
+                  meta={"platform": "random", "seed": seed, "updates": 0, "budget": 0,
+                        "early_stop": False})
 
 
 def _train_vm(task: Task):

@@ -1,0 +1,120 @@
+"""``ucc render POLICY.json -o episode.gif``: an animated GIF of one greedy episode.
+
+The frames are the environment's own ``rgb_array`` renders: gymnasium's (pygame) for
+``CartPole-v0``/``-v1`` — drawn with :func:`ucc.envs.render.cartpole_frame` (the same
+geometry, numpy only) where pygame is not installed — and the VM environment's for
+``ucc/CartPole-v0``/``-v1``.  ``--random P`` replaces each greedy action by a uniform
+random one with probability P (the paper's Fig. 1 "random action" videos).  Ties
+between the two Q-values are broken at random, as in ``ucc eval``.
+"""
+from __future__ import annotations
+
+import warnings
+from bisect import bisect_right
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ucc.cli import fail, guarded
+
+ENVS = ("CartPole-v0", "CartPole-v1", "ucc/CartPole-v0", "ucc/CartPole-v1")
+
+
+def _frame(env):
+    try:
+        f = env.render()
+    except Exception:   # noqa: BLE001 - gymnasium without pygame: DependencyNotInstalled
+        f = None
+    if f is None:
+        from ucc.envs.render import cartpole_frame
+        u = env.unwrapped
+        x, _, theta, _ = (float(v) for v in u.state)
+        f = cartpole_frame(x, theta, float(getattr(u, "x_threshold", 2.4)))
+    return np.asarray(f, dtype=np.uint8)
+
+
+def episode_frames(policy, env_id: str = "CartPole-v0", seed: int = 0,
+                   random_fraction: float = 0.0, max_steps: int | None = None):
+    """Play one episode; returns (frames, score)."""
+    import gymnasium as gym
+    import ucc.envs
+    ucc.envs.register()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        env = gym.make(env_id, render_mode="rgb_array")
+    try:
+        e_th, e_thd = list(policy.edges[0]), list(policy.edges[1])
+        n2 = len(e_thd) + 1
+        q = [[float(v) for v in row] for row in policy.q]
+        rng = np.random.default_rng([seed, 0x7E57])
+        obs, _ = env.reset(seed=seed)
+        frames = [_frame(env)]
+        score = 0
+        while max_steps is None or score < max_steps:
+            s = bisect_right(e_th, float(obs[2])) * n2 + bisect_right(e_thd, float(obs[3]))
+            a, b = q[0][s], q[1][s]
+            act = (0 if a > b else 1) if a != b else int(rng.integers(2))
+            if random_fraction and rng.random() < random_fraction:
+                act = int(rng.integers(2))
+            obs, _, term, trunc, _ = env.step(act)
+            score += 1
+            frames.append(_frame(env))
+            if term or trunc:
+                break
+        return frames, score
+    finally:
+        env.close()
+
+
+def save_gif(frames, path: Path, fps: int = 50, scale: float = 0.5, label: str = "") -> None:
+    from PIL import Image, ImageDraw
+    imgs = []
+    for k, f in enumerate(frames):
+        im = Image.fromarray(f)
+        if scale != 1.0:
+            im = im.resize((max(1, int(im.width * scale)), max(1, int(im.height * scale))),
+                           Image.BILINEAR)
+        ImageDraw.Draw(im).text((4, 4), f"{label}step {k}", fill=(0, 0, 0))
+        imgs.append(im.convert("P", palette=Image.ADAPTIVE, colors=64))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(".tmp-" + path.name)
+    imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:],
+                 duration=max(20, int(round(1000 / fps))), loop=0, disposal=2)
+    tmp.replace(path)
+
+
+@click.command("render")
+@click.argument("policy_path", metavar="POLICY.json")
+@click.option("-o", "--out", "out_path", required=True, help="The GIF to write.")
+@click.option("--env", "env_id", type=click.Choice(ENVS), default="CartPole-v0",
+              show_default=True, help="gymnasium's CartPole or the VM's ucc/CartPole.")
+@click.option("--random", "random_fraction", type=click.FloatRange(0.0, 1.0), default=0.0,
+              show_default=True, help="Fraction of actions replaced by random ones.")
+@click.option("--seed", type=click.IntRange(0, None), default=0, show_default=True,
+              help="Seeds the start state, ties and random actions.")
+@click.option("--max-steps", type=click.IntRange(1, None), default=None,
+              help="Stop after this many steps (default: the environment's limit).")
+@click.option("--fps", type=click.IntRange(1, 50), default=50, show_default=True)
+@click.option("--scale", type=click.FloatRange(0.1, 2.0), default=0.5, show_default=True,
+              help="Frame size relative to the environment's 600 x 400.")
+@guarded
+def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, fps, scale):
+    """Write an animated GIF of one episode of POLICY.json (greedy, ties at random)."""
+    from ucc.evalcmd import load_policy
+    policy = load_policy(policy_path)
+    out = Path(out_path)
+    if out.suffix.lower() != ".gif":
+        raise fail("E0911", f"-o {out_path}: the output must be a .gif file")
+    if not out.parent.exists() and str(out.parent):
+        raise fail("E0911", f"-o {out_path}: no such folder '{out.parent}'")
+    try:
+        import PIL  # noqa: F401
+    except ImportError:
+        raise fail("E0911", "ucc render needs pillow: pip install pillow") from None
+    frames, score = episode_frames(policy, env_id, seed, random_fraction, max_steps)
+    save_gif(frames, out, fps=fps, scale=scale,
+             label=f"{env_id}  random {random_fraction:g}  " if random_fraction else
+             f"{env_id}  ")
+    click.echo(f"{out}: {len(frames)} frames, score {score} ({env_id}, random actions "
+               f"{random_fraction:g}, seed {seed})")
