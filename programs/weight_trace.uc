@@ -8,7 +8,9 @@ in  v0: -256..256         // U0 + Q(s_t, left)
 in  v1: -256..256         // U1 + Q(s_t, right)
 in  qold: -128..127       // Q(s_t, a) for this neuron's action
 out y
+out arm                  // exact mode: 1 with every value sent on y
 param me: -1..1 = -1
+param exact: 0..1 = 0     // 1: send the new value itself (only when it changed)
 
 const QMIN = -127
 const QMAX = 126
@@ -37,4 +39,9 @@ if n0 == QMAX && n1 == QMAX {
         mine = QMAX
     }
 }
-send(y, mine - qold)
+if exact == 0 {
+    send(y, mine - qold)         // the paper: y1 = new - old
+} else if mine != qold {
+    send(y, mine)                // the output layer writes it as it is (docs/qlearn.md)
+    send(arm, 1)
+}

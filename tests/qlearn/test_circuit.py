@@ -15,7 +15,8 @@ import pytest
 from vm.loader import load_network
 from vm.sim import Simulation
 
-NET = Path(__file__).resolve().parents[2] / "programs" / "qlearn.yaml"
+PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
+NET = PROGRAMS / "qlearn.yaml"
 T0 = 1            # G8 starts the ring at step 0, so CartPole runs at step 1
 
 
@@ -43,9 +44,12 @@ def expected_write(q_prev, a_prev, reward, alpha, q_now):
     return [new[0] - q_prev[0], new[1] - q_prev[1]]
 
 
-@pytest.mark.parametrize("engine,agents,turns", [("batched", 3, 400), ("reference", 1, 40)])
-def test_every_turn_writes_the_q_learning_update(engine, agents, turns):
-    net = load_network(NET)
+@pytest.mark.parametrize("engine,agents,turns,exact", [
+    ("batched", 3, 400, False), ("reference", 1, 40, False), ("batched", 3, 400, True)])
+def test_every_turn_writes_the_q_learning_update(engine, agents, turns, exact):
+    """The paper's write adds y1 = new - old to the weight; the exact write (qlearn-exact)
+    sets every Q-value whose new value differs from the one read a turn earlier."""
+    net = load_network(PROGRAMS / ("qlearn-exact.yaml" if exact else "qlearn.yaml"))
     sim = Simulation(net, agents=agents, seed=11, engine=engine)
     ip = net.populations["Ip"] if hasattr(net, "populations") else None
     edges_th = edges_om = None
@@ -80,7 +84,11 @@ def test_every_turn_writes_the_q_learning_update(engine, agents, turns):
                 y = expected_write(q_prev, a_prev, int(obs["r"][g]), int(obs["alpha"][g]),
                                    q_now)
                 for act in (0, 1):
-                    want[act, s_prev] = sat8(int(want[act, s_prev]) + y[act])
+                    if exact:
+                        if y[act]:
+                            want[act, s_prev] = q_prev[act] + y[act]
+                    else:
+                        want[act, s_prev] = sat8(int(want[act, s_prev]) + y[act])
                 writes += any(y)
             assert np.array_equal(W_after[g], want), (turn, g)
             prev[g] = (s, int(obs["a"][g]), q_now)

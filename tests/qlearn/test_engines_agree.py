@@ -11,7 +11,8 @@ from vm.sim import Simulation
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 
 
-@pytest.mark.parametrize("name,steps", [("qlearn.yaml", 9 * 60), ("qlearn-infer.yaml", 4 * 120)])
+@pytest.mark.parametrize("name,steps", [("qlearn.yaml", 9 * 60), ("qlearn-exact.yaml", 9 * 60),
+                                        ("qlearn-infer.yaml", 4 * 120)])
 def test_reference_and_batched_agree(name, steps):
     net = load_network(PROGRAMS / name)
     snaps = []
@@ -26,5 +27,5 @@ def test_reference_and_batched_agree(name, steps):
     assert a.keys() == b.keys()
     for k in a:
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
-    if name == "qlearn.yaml":
+    if name != "qlearn-infer.yaml":
         assert np.any(a["qtable.W"] != -127)           # weights were written

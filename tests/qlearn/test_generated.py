@@ -10,7 +10,8 @@ def test_networks_are_current(tmp_path):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     mod.main(tmp_path / "qlearn.yaml")
+    mod.main(tmp_path / "qlearn-exact.yaml", exact=True)
     mod.infer(tmp_path / "qlearn-infer.yaml")
-    for name in ("qlearn.yaml", "qlearn-infer.yaml"):
+    for name in ("qlearn.yaml", "qlearn-exact.yaml", "qlearn-infer.yaml"):
         assert (tmp_path / name).read_text() == (PROGRAMS / name).read_text(), \
             f"programs/{name} is stale: run python programs/make_qlearn.py"
