@@ -416,8 +416,8 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                  f"memset(sent + q * AN + a * N, 0, N); sd[a * 2 + par] = 0; }}")
         o.append(f"      uint8_t *dirty = (uint8_t *)P[{p['dirty']}];")
         o.append(f"      i64 *acc = (i64 *)P[{p['acc']}];")
-        o.append(f"      if (dirty[a]) {{ for (int q = 0; q < {pin}; q++) "
-                 f"memset(acc + q * AN + a * N, 0, N * 8); dirty[a] = 0; }}")
+        o.append(f"      if (dirty[a]) {{ for (int q = 0; q < {pin}; q++) {{ i64 *z = acc + q * AN + "
+                 f"a * N; for (int n = 0; n < {N}; n++) z[n] = 0; }} dirty[a] = 0; }}")
         o.append(f"      tch[{k}] = 0;")
         o.append(f"      if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{p['pending']}]; "
                  f"for (int q = 0; q < {pin}; q++) for (i64 n = 0; n < N; n++) {{ "
