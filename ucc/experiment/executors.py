@@ -34,6 +34,9 @@ def local(tasks: list[Task], workers: int) -> Iterator[list[dict]]:
             raise
 
 
+CONNECT_TIMEOUT = 10     # seconds
+
+
 def connect_dask(address: str):
     try:
         from distributed import Client
@@ -41,7 +44,7 @@ def connect_dask(address: str):
         raise ExperimentError("--executor dask needs the 'distributed' package: "
                               "pip install 'ucc[dask]'") from None
     try:
-        return Client(address, timeout=10)
+        return Client(address, timeout=CONNECT_TIMEOUT)
     except (OSError, TimeoutError) as e:
         raise ExperimentError(f"--scheduler {address}: cannot connect ({e})") from None
 

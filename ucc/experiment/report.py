@@ -10,12 +10,13 @@ top 50%        the mean score of the best half (n // 2, at least 1) of the agent
 all agents     the mean score of all agents; 95% bootstrap interval
 
 Bootstrap intervals are percentile intervals of 2000 resamples from a generator
-seeded 0, so the report is a pure function of agents.csv.  The paper's numbers are
+seeded from (0, platform, budget), so the report is a pure function of agents.csv.  The paper's numbers are
 those its text gives (section IV); the others are marked "—".
 """
 from __future__ import annotations
 
 import math
+import zlib
 from pathlib import Path
 
 import click
@@ -51,7 +52,7 @@ def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     d = 1 + z * z / n
     c = (p + z * z / (2 * n)) / d
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
+    return (0.0 if k == 0 else max(0.0, c - h), 1.0 if k == n else min(1.0, c + h))
 
 
 def _top50(x: np.ndarray, axis=-1) -> np.ndarray:
@@ -83,9 +84,9 @@ def summarise(rows: list[dict]) -> dict:
     for r in rows:
         groups.setdefault((r["platform"], r["budget"]), []).append(r)
     out = {}
-    rng = np.random.default_rng(0)
     for key in sorted(groups, key=lambda k: (k[0], k[1])):
         g = sorted(groups[key], key=lambda r: r["seed"])
+        rng = np.random.default_rng([0, zlib.crc32(key[0].encode()), key[1]])
         m = metrics([r["mean_score"] for r in g], [r["solved"] for r in g], rng)
         m["early_stops"] = sum(r["early_stop"] for r in g)
         m["best_seed"] = max(g, key=lambda r: (r["mean_score"], -r["seed"]))["seed"]

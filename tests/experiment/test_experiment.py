@@ -1,0 +1,150 @@
+"""ucc experiment: argument checks before any work, the resumable agents.csv, the
+local and dask executors giving the same rows."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from ucc.cli import main
+from ucc.experiment import runner
+from ucc.experiment.runner import COLUMNS, ExperimentError, read_rows
+
+TINY = ["--agents", "2", "--budgets", "200,400", "--trials", "3", "--workers", "1",
+        "--no-progress"]
+
+
+def invoke(*args):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+def keyed(rows):
+    """Rows without the wall-clock column, keyed by (platform, budget, seed)."""
+    return {(r["platform"], r["budget"], r["seed"]):
+            {k: v for k, v in r.items() if k != "train_seconds"} for r in rows}
+
+
+def test_budgets_and_platforms():
+    assert runner.parse_budgets("10000:100000:10000") == list(range(10000, 100001, 10000))
+    assert runner.parse_budgets("5,7") == [5, 7]
+    for bad in ("0", "0:10:5", "10:1:1", "a:b:c", "5:10:0", "5,5", "-3"):
+        with pytest.raises(ExperimentError):
+            runner.parse_budgets(bad)
+    assert runner.parse_platforms("vm,cpu") == ["vm", "cpu"]
+    with pytest.raises(ExperimentError, match="unknown platform"):
+        runner.parse_platforms("vm,gpu")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--budgets", "0"], "positive"),
+    (["--budgets", "1000:10"], "START:STOP:STEP"),
+    (["--platform", "tpu"], "unknown platform"),
+    (["--agents", "0"], "at least one agent"),
+    (["--executor", "dask"], "--scheduler"),
+])
+def test_bad_arguments_fail_before_work(tmp_path, args, message):
+    out = tmp_path / "exp"
+    r = invoke("experiment", "--out", str(out), *args)
+    assert r.exit_code == 1
+    assert message in r.output and "Traceback" not in r.output
+    assert not (out / "agents.csv").exists()
+
+
+def test_unwritable_and_foreign_folders(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    r = invoke("experiment", "--out", str(f / "sub"), *TINY, "--platform", "cpu")
+    assert r.exit_code == 1 and "E0930" in r.output and "Traceback" not in r.output
+    if os.geteuid() != 0:                        # root may write anywhere
+        ro = tmp_path / "ro"
+        ro.mkdir()
+        ro.chmod(0o500)
+        r = invoke("experiment", "--out", str(ro), *TINY, "--platform", "cpu")
+        assert r.exit_code == 1 and "not writable" in r.output
+    out = tmp_path / "exp"
+    out.mkdir()
+    (out / "experiment.json").write_text(json.dumps(
+        {**runner.Params(agents=7).to_json()}))
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu")
+    assert r.exit_code == 1 and "another experiment" in r.output
+    assert not (out / "agents.csv").exists()
+
+
+def test_cpu_rows_resume_after_a_kill(tmp_path):
+    out = tmp_path / "exp"
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu")
+    assert r.exit_code == 0, r.output
+    path = out / "agents.csv"
+    rows = read_rows(path)
+    # 2 budgets x 2 agents + 2 random-policy rows
+    assert len(rows) == 6
+    assert {(r["platform"], r["budget"]) for r in rows} == \
+        {("cpu", 200), ("cpu", 400), ("random", 0)}
+    with open(path, newline="") as f:
+        assert next(csv.reader(f)) == COLUMNS
+    for r in rows:
+        assert (out / r["policy"]).is_file()
+        assert r["policy"] == f"policies/{r['platform']}/{r['budget']}/seed-{r['seed']}.json"
+        assert r["eval_seed"] == runner.EVAL_SEED_BASE + r["seed"]
+    assert {r["seed"] for r in rows} == {0, 1}
+    full = keyed(rows)
+
+    # simulate a kill: the last row lost and the one before half-written
+    lines = path.read_bytes().splitlines(keepends=True)
+    path.write_bytes(b"".join(lines[:-2]) + lines[-2][:17])
+    assert len(read_rows(path)) == 4
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu")
+    assert r.exit_code == 0, r.output
+    assert "4 done, 2 to do" in r.output
+    again = read_rows(path)
+    assert len(again) == 6 and keyed(again) == full
+    assert path.read_bytes().endswith(b"\n")
+    assert len(path.read_text().splitlines()) == 7        # header + 6, no fragment
+
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu")
+    assert "nothing to do" in r.output and len(read_rows(path)) == 6
+
+
+def test_vm_chunks_are_the_agents_of_one_simulation(tmp_path):
+    """Agent k of a chunk is the agent of seed S+k: chunking does not change rows."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    args = ["--agents", "3", "--budgets", "150", "--trials", "2", "--workers", "1",
+            "--no-progress", "--platform", "vm", "--seed", "5"]
+    assert invoke("experiment", "--out", str(a), *args, "--chunk", "3").exit_code == 0
+    assert invoke("experiment", "--out", str(b), *args, "--chunk", "2").exit_code == 0
+    ra, rb = read_rows(a / "agents.csv"), read_rows(b / "agents.csv")
+    assert keyed(ra) == keyed(rb)
+    vm = [r for r in ra if r["platform"] == "vm"]
+    assert sorted(r["seed"] for r in vm) == [5, 6, 7]
+    assert all(r["updates"] == 150 for r in vm)
+    meta = json.loads((a / vm[0]["policy"]).read_text())
+    assert meta["platform"] == "vm" and meta["seed"] == vm[0]["seed"]
+
+
+def test_dask_executor_gives_the_local_rows(tmp_path):
+    pytest.importorskip("distributed")
+    from distributed import LocalCluster
+    args = ["--agents", "2", "--budgets", "200,300", "--trials", "2", "--no-progress",
+            "--platform", "cpu"]
+    local = tmp_path / "local"
+    assert invoke("experiment", "--out", str(local), *args, "--workers", "1").exit_code == 0
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                      dashboard_address=None) as cluster:
+        remote = tmp_path / "dask"
+        r = invoke("experiment", "--out", str(remote), *args, "--executor", "dask",
+                   "--scheduler", cluster.scheduler_address)
+        assert r.exit_code == 0, r.output
+    assert keyed(read_rows(local / "agents.csv")) == keyed(read_rows(remote / "agents.csv"))
+
+
+def test_dask_unreachable_scheduler(tmp_path, monkeypatch):
+    pytest.importorskip("distributed")
+    from ucc.experiment import executors
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT", 1)
+    r = invoke("experiment", "--out", str(tmp_path / "x"), "--agents", "1", "--platform",
+               "cpu", "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9")
+    assert r.exit_code == 1 and "cannot connect" in r.output

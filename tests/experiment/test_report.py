@@ -1,0 +1,80 @@
+"""ucc report reproduces its table from a committed agents.csv; the PNG is a real,
+non-blank image; ucc render writes a multi-frame GIF."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+from click.testing import CliRunner
+
+from ucc.cli import main
+from ucc.experiment.report import wilson
+
+DATA = Path(__file__).parent / "data"
+
+
+def invoke(*args):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+def test_report_table_and_figure(tmp_path):
+    shutil.copy(DATA / "agents.csv", tmp_path / "agents.csv")
+    r = invoke("report", str(tmp_path))
+    assert r.exit_code == 0, r.output
+    golden = (DATA / "report.md").read_text(encoding="utf-8")
+    assert (tmp_path / "report.md").read_text(encoding="utf-8") == golden
+    assert r.output.strip() == golden.strip()
+    assert "| 50,000 | 6 |" in golden and "167.03" in golden and "193.01" in golden
+
+    import matplotlib.image as mpimg
+    img = mpimg.imread(tmp_path / "figures" / "fig5.png")
+    assert img.shape[:2] == (1200, 900)
+    assert img[..., :3].std() > 0.05                       # not blank
+    assert len(np.unique(img[..., :3].reshape(-1, 3), axis=0)) > 20
+
+
+def test_report_errors(tmp_path):
+    r = invoke("report", str(tmp_path))
+    assert r.exit_code == 1 and "no agents.csv" in r.output and "Traceback" not in r.output
+
+
+def test_wilson():
+    lo, hi = wilson(36, 100)
+    assert 0.27 < lo < 0.28 and 0.45 < hi < 0.46
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
+
+
+def _policy(tmp_path):
+    from ucc.experiment.runner import random_policy
+    from ucc.baseline.policy import write
+    p = tmp_path / "p.json"
+    pol = random_policy(0)
+    # push toward the fall: a policy that survives a little
+    pol.q = [[1 if (s // 12) < 3 else 0 for s in range(72)],
+             [0 if (s // 12) < 3 else 1 for s in range(72)]]
+    write(p, pol)
+    return p
+
+
+def test_render_gif(tmp_path):
+    from PIL import Image
+    p = _policy(tmp_path)
+    for env, extra in (("CartPole-v0", []), ("ucc/CartPole-v0", ["--random", "0.2"])):
+        gif = tmp_path / f"{env.replace('/', '_')}.gif"
+        r = invoke("render", str(p), "-o", str(gif), "--env", env, "--max-steps", "30",
+                   *extra)
+        assert r.exit_code == 0, r.output
+        im = Image.open(gif)
+        assert im.format == "GIF" and im.size == (300, 200)
+        assert im.n_frames > 5
+        im.seek(im.n_frames - 1)
+        assert np.asarray(im.convert("RGB")).std() > 5
+
+
+def test_render_errors(tmp_path):
+    p = _policy(tmp_path)
+    r = invoke("render", str(p), "-o", str(tmp_path / "x.png"))
+    assert r.exit_code == 1 and ".gif" in r.output
+    r = invoke("render", str(tmp_path / "missing.json"), "-o", str(tmp_path / "x.gif"))
+    assert r.exit_code == 1 and "Traceback" not in r.output
