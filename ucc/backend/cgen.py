@@ -478,9 +478,9 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                  f"({_int(plo)});")
         o.append(f"    if (tch[{k}]) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
                  f"i64 *cl = (i64 *)P[{p['acc_clips']}]; const i64 AN = A * {N};")
-        o.append(f"      for (int q = 0; q < {pin}; q++) for (i64 n = 0; n < {N}; n++) {{ "
-                 f"i64 v = acc[q * AN + a * {N} + n]; {b} "
-                 f"if (r != v) {{ cl[q * A + a]++; acc[q * AN + a * {N} + n] = r; }} }}")
+        o.append(f"      for (int q = 0; q < {pin}; q++) {{ i64 *x = acc + q * AN + a * {N}, c = 0; "
+                 f"for (int n = 0; n < {N}; n++) {{ i64 v = x[n]; {b} c += r != v; x[n] = r; }} "
+                 f"cl[q * A + a] += c; }}")
         o.append(f"      ((uint8_t *)P[{p['dirty']}])[a] = 1; }}")
     # run every population
     for k in range(np_):
