@@ -382,6 +382,9 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         o.append(_carray("int32_t", f"c{c}_ptr", ptr))
         o.append(_carray("int32_t", f"c{c}_post", post))
         o.append(_carray("int32_t", f"c{c}_flat", flat))
+        # the pre-synaptic neurons that have synapses at all (gate fan-outs use one)
+        o.append(_carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1)
+                                                 if ptr[i + 1] > ptr[i]]))
         if cs.conn.plastic:
             Q, Pn = cs.conn.mask.shape
             sj, si = [], []
@@ -459,8 +462,9 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                  f"+ a * {N2};")
         wofs = f" + a * {Q * Pn}" if cn.plastic else ""
         o.append(f"      const i64 *W = (const i64 *)P[{pc['W']}]{wofs};")
-        o.append(f"      for (int i = 0; i < {N1}; i++) {{ if (!ds[i]) continue; "
-                 f"i64 pay = dp[i]; if (!pay) continue;")
+        npre = int(cn.mask.any(axis=0).sum())
+        o.append(f"      for (int i2 = 0; i2 < {npre}; i2++) {{ const int i = c{c}_pre[i2]; "
+                 f"if (!ds[i]) continue; i64 pay = dp[i]; if (!pay) continue;")
         o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) "
                  f"acc[c{c}_post[s2]] += W[c{c}_flat[s2]] * pay;")
         o.append(f"        tch[{k2}] = 1; }}")
