@@ -395,6 +395,11 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                         si.append(i)
             o.append(_carray("int32_t", f"c{c}_sj", sj))
             o.append(_carray("int32_t", f"c{c}_si", si))
+            rp = [0]
+            for j in range(Q):
+                rp.append(rp[-1] + int(cs.conn.mask[j].sum()))
+            o.append(_carray("int32_t", f"c{c}_rp", rp))
+            o.append(_carray("uint8_t", f"c{c}_m", [int(x) for x in cs.conn.mask.ravel()]))
     # injections of the network file, by step
     injs = sorted(net.injects, key=lambda x: x.step)
     o.append("static int agent(void **P, i64 A, i64 a, i64 step0, i64 nsteps, int par, "
@@ -557,12 +562,9 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
     o.append(f"          for (int j = 0; j < {N2}; j++) ry[j] = 0"
              + "".join(f" || my[{(y - 1) * N2} + j] != yv{y}[j]" for y in ys) + ";")
     o.append("        }")
-    o.append(f"        for (int s2 = 0; s2 < (int)(sizeof c{c}_sj / sizeof c{c}_sj[0]); s2++) {{")
-    o.append(f"          const int j = c{c}_sj[s2], i = c{c}_si[s2], f = j * {Pn} + i;")
-    if not cn.mask.any():
-        o[-2] = "        for (int s2 = 0; s2 < 0; s2++) {"
-        o[-1] = "          const int j = 0, i = 0, f = 0;"
-    o.append("          if (!full && !cx[i] && !ry[j]) continue;")
+    top = len(o)
+    o.append(f"          const int j__ = (j_), i__ = (i_); const int j = j__, i = i__, "
+             f"f = j * {Pn} + i;")
     o.append("          i64 t = Tg[f], w = Wg[f], x0 = xv[i]; (void)x0; (void)j;")
     for y in ys:
         o.append(f"          const i64 y{y} = yv{y}[j];")
@@ -591,7 +593,22 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
                  f" else if (nv > {_int(hi)}) {{ nv = {_int(hi)}; clips[a]++; changed = 1; }}")
         o.append(f"            if (nv != {tv}) changed = 1; {tv} = nv; }}")
     o.append("          Tg[f] = t; Wg[f] = w;")
+    body = o[top:]
+    del o[top:]
+    # one synapse's update as a macro, used by the full and the partial sweep
+    o.append(f"#define SYN{c}(j_, i_) do {{ \\")
+    o.extend(line + " \\" for line in body)
+    o.append("  } while (0)")
+    nsyn = int(cn.mask.sum())
+    o.append(f"        if (full) {{ for (int s2 = 0; s2 < {nsyn}; s2++) "
+             f"SYN{c}(c{c}_sj[s2], c{c}_si[s2]); }}")
+    o.append(f"        else {{ int nc = 0, cols[{N1}]; for (int i = 0; i < {N1}; i++) "
+             f"if (cx[i]) cols[nc++] = i;")
+    o.append(f"          for (int j = 0; j < {Q}; j++) {{ if (ry[j]) {{ for (int s2 = c{c}_rp[j]; "
+             f"s2 < c{c}_rp[j + 1]; s2++) SYN{c}(j, c{c}_si[s2]); }} else for (int k = 0; "
+             f"k < nc; k++) {{ const int i = cols[k]; if (c{c}_m[j * {Pn} + i]) SYN{c}(j, i); }} }}")
     o.append("        }")
+    o.append(f"#undef SYN{c}")
     if stoch:
         o.append("        mv[a] = 0;")
     else:
