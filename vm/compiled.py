@@ -208,7 +208,7 @@ class CompiledEngine:
                 cs.__dict__["memo"] = {}
         io = self.io
         io[0], io[1], io[2], io[3] = st.step, self.parity, int(self.strict), self.threads
-        io[4], io[5] = st.agents, steps
+        io[4], io[5], io[6] = st.agents, steps, int(self.skip_idle)
         bad = self.lib.ucc_run(self.ptrs, io.ctypes.data, self.faults.ctypes.data)
         if bad:
             f = self.faults

@@ -220,3 +220,12 @@ def test_codegen_refuses_non_integers():
     with pytest.raises(cgen.CodegenError):
         cgen._int(1 << 70)
     assert json.dumps(cgen._int(-5)) == '"(-5LL)"'
+
+
+def test_skipping_changes_nothing():
+    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
+    a = Simulation(net, agents=3, seed=4, engine="compiled")
+    b = Simulation(net, agents=3, seed=4, engine="compiled", skip_idle=False)
+    a.run(9 * 40)
+    b.run(9 * 40)
+    D.assert_same(([a.snapshot()], None), ([b.snapshot()], None))
