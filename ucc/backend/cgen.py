@@ -634,7 +634,7 @@ int ucc_run(void **P, const i64 *io, i64 *faults) {
   int bad = 0;
   g_skip = (int)io[6];
 #ifdef _OPENMP
-  #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1 && A >= 16) reduction(|:bad)
+  #pragma omp parallel for schedule(dynamic, 64) num_threads(nt) if (nt > 1 && A >= 128) reduction(|:bad)
 #endif
   for (i64 a = 0; a < A; a++) {
     i64 *f = faults + a * 5;
