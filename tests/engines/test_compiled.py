@@ -229,3 +229,12 @@ def test_skipping_changes_nothing():
     a.run(9 * 40)
     b.run(9 * 40)
     D.assert_same(([a.snapshot()], None), ([b.snapshot()], None))
+
+
+def test_no_compiler_is_a_clear_error(monkeypatch):
+    import vm.compiled as C
+    monkeypatch.setenv("CC", "/nonexistent/cc")
+    monkeypatch.setattr(C, "_LIBS", {})
+    net = load_network(str(ROOT / "programs" / "ring_relay.yaml"))
+    with pytest.raises(CompilerUnavailable, match="C compiler"):
+        Simulation(net, engine="compiled")
