@@ -92,7 +92,7 @@ def test_idle_skipping_is_exact():
 
 
 # ------------------------------------------------------------------ the networks
-NETS = ["ring_relay.yaml", "qwrite.yaml", "qlearn-infer.yaml", "qlearn.yaml", "qloop_demo.yaml"]
+NETS = sorted(p.name for p in (ROOT / "programs").glob("*.yaml"))          # every network
 
 
 @pytest.mark.parametrize("name", NETS)
