@@ -260,7 +260,8 @@ class BatchedEngine:
         nothing and none of the variables it reads has changed since (x0 all zero both
         times), this evaluation would change nothing either, and it is skipped.  Terms
         with a factor that is zero everywhere (x0 without spikes, a uK off this step, a
-        trace that is zero) are skipped too."""
+        trace that is zero) are skipped too.  A rule with stochastic rounding is never
+        skipped: its random bits change every step."""
         st, prof = self.st, self.prof
         step = st.step
         for cs in st.conns:
@@ -288,7 +289,9 @@ class BatchedEngine:
                        versions["w"] if "w" in names else None,
                        versions["t"] if rule.target == "t" else versions["w"])
                 last = memo.get(ri)
-                if last is not None and last[0] == key and \
+                # stochastic rounding draws new bits every step: never skip it
+                fresh_bits = c.learning.rounding == "stochastic" and rule.denominator_bits
+                if not fresh_bits and last is not None and last[0] == key and \
                         ("x0" not in names or not x0_any) and \
                         all(np.array_equal(last[1][v], post.traces[int(v[1:]) - 1]) for v in ys):
                     continue

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from ucc.isa.encoding import operand_range
@@ -113,6 +113,10 @@ def assert_same(a, b):
        learn=st.one_of(st.none(), st.tuples(rules("t"), rules("w"),
                                             st.sampled_from(["nearest", "stochastic"]))),
        strict=st.booleans())
+# found by hypothesis: the batched engine skipped a stochastic rule whose inputs had
+# not changed, but its random bits change every step
+@example(prog=[("add", 0, 0, 0)], regs=[[0, 0, 0]] * 6, inj=[[], [], [], []],
+         learn=("dt = + x0", "dw = + 2^-3*u0", "stochastic"), strict=False)
 def test_random_programs_agree(prog, regs, inj, learn, strict):
     net = build(prog, regs, SIZE, learn)
     assert_same(*run_both(net, 4, inj, strict=strict))
