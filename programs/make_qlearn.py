@@ -53,7 +53,7 @@ def main(out: Path, exact: bool = False) -> None:
     w(f"#   ucc run programs/{name} --updates 50000 --seed 1 --save-policy p.json")
     w("description: on-chip tabular Q-learning of CartPole (train"
       + (", exact write)" if exact else ")"))
-    w("steps: 45000                     # 5,000 turns of the nine-step loop")
+    w("steps: 450000                    # 50,000 turns of the nine-step loop (the paper's peak)")
     w("seed: 1")
     w("")
     w("populations:")

@@ -3,7 +3,7 @@
 #
 #   ucc run programs/qlearn.yaml --updates 50000 --seed 1 --save-policy p.json
 description: on-chip tabular Q-learning of CartPole (train)
-steps: 45000                     # 5,000 turns of the nine-step loop
+steps: 450000                    # 50,000 turns of the nine-step loop (the paper's peak)
 seed: 1
 
 populations:

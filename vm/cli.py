@@ -62,9 +62,9 @@ def _guard(fn):
               help="Independent agents run side by side (default: 'agents' in the file).")
 @click.option("--engine", type=click.Choice(["reference", "batched", "compiled"]),
               default=None,
-              help="reference: the plain oracle; batched: all agents on arrays "
-                   "(default; reference with --trace); compiled: the network as C "
-                   "(needs a C compiler).")
+              help="reference: the plain oracle (default with --trace); batched: all "
+                   "agents on numpy arrays; compiled: the network as C (the default where "
+                   "a C compiler is available, else batched).")
 @click.option("--probe", "probes", multiple=True, metavar="POP.REG",
               help="Record a register or port every step (repeatable).")
 @click.option("--trace", is_flag=True, help="Print every instruction, register write and "
@@ -98,7 +98,8 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
     if trace and engine in ("batched", "compiled"):
         raise click.UsageError("--trace prints the reference interpreter's execution; "
                                "use --engine reference")
-    engine = engine or ("reference" if trace else "batched")
+    if engine is None:
+        engine = "reference" if trace else _fastest_engine()
     network = load_network(net, load_profile(chip) if chip else None)
     if updates is not None:
         if network.gating is None:
@@ -162,6 +163,17 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
             click.echo(line)
     for hook in AFTER_RUN:
         hook(sim, network, {"out": out_dir}, click.echo)
+
+
+def _fastest_engine() -> str:
+    """The compiled engine where a C compiler is available, else the batched one (all
+    three engines agree bit for bit: docs/engines.md)."""
+    from .compiled import CompilerUnavailable, compiler
+    try:
+        compiler()
+        return "compiled"
+    except CompilerUnavailable:
+        return "batched"
 
 
 def _user(msg: str):
