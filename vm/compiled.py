@@ -132,7 +132,6 @@ class CompiledEngine:
         T = max(net.profile.traces, 1)
         self.aux = []
         for ps in self.pops:
-            N = ps.pop.size
             ps_aux = {"idle": np.zeros(A, np.uint8), "dirty": np.ones(A, np.uint8),
                       "sdirty": np.ones((A, 2), np.uint8)}
             self.aux.append(ps_aux)

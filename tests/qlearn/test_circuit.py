@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from vm.loader import load_network
 from vm.sim import Simulation
@@ -51,9 +52,6 @@ def test_every_turn_writes_the_q_learning_update(engine, agents, turns, exact):
     sets every Q-value whose new value differs from the one read a turn earlier."""
     net = load_network(PROGRAMS / ("qlearn-exact.yaml" if exact else "qlearn.yaml"))
     sim = Simulation(net, agents=agents, seed=11, engine=engine)
-    ip = net.populations["Ip"] if hasattr(net, "populations") else None
-    edges_th = edges_om = None
-    import yaml
     spec = yaml.safe_load(NET.read_text())["populations"]["Ip"]["params"]
     edges_th = sorted(set(spec["th_lo"]) - {-(1 << 23)})
     edges_om = sorted(set(spec["om_lo"]) - {-(1 << 23)})

@@ -3,7 +3,6 @@ on random programs generated from the ISA table (and random rules and inputs).""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 

@@ -7,7 +7,7 @@ from ucc.backend.assemble import assemble
 from ucc.ir import Label, LoweredProgram, MInstr, Port, Register
 from ucc.profile import default_profile
 from vm.program import load_program
-from vm.spec import Connection, Init, Learning, Network, Population
+from vm.spec import Connection, Init, Network, Population
 
 P = default_profile()
 

@@ -7,11 +7,10 @@ Files are written atomically (temporary file + rename).
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..atomic import write_atomic  # noqa: F401  (re-exported)
 from ..diag import DiagnosticError, error
 from ..ir import Port, Register
 from ..isa.encoding import EncodingError, decode
@@ -133,19 +132,3 @@ def load(path: str | Path) -> Object:
     if not isinstance(data, dict):
         raise error("E0901", f"{path}: not a ucc object file (top level is not an object)")
     return Object.from_dict(data, str(path))
-
-
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically: temp file in the same folder, then rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=str(path.parent or "."))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

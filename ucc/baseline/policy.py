@@ -17,9 +17,10 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from typing import Any
+
+from ..atomic import write_json_atomic
 
 FORMAT = "ucc-policy/1"
 FEATURES = ("theta", "theta_dot")
@@ -114,18 +115,3 @@ def write(path: str | os.PathLike, policy: Policy) -> None:
     write_json_atomic(path, d)
 
 
-def write_json_atomic(path: str | os.PathLike, obj: Any) -> None:
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".json", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(obj, f, indent=1)
-            f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

@@ -178,7 +178,7 @@ def main(argv=None) -> None:
           f"allowance = budget + {HALF_LSB:.6f} (+ |a| * {TAU_REL:.2e})")
     print("| states | max theta_acc err (rad/s^2) | max x_acc err (m/s^2) | "
           "max x err (m) | max theta err (rad) | over paper budget + allowance |")
-    for name, r in ((f"|theta| <= 0.2094 (thresholds)", full),
+    for name, r in (("|theta| <= 0.2094 (thresholds)", full),
                     (f"|theta| <= {SIN_OK_THETA}", narrow)):
         print(f"| {name} | {r['theta_acc_err'].max():.6f} | {r['x_acc_err'].max():.6f} | "
               f"{r['x_err'].max():.2e} | {r['theta_err'].max():.2e} | "

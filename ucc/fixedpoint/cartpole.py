@@ -32,7 +32,7 @@ the paper rounds it to 0.2095), tested on the new state: in Q12 ``|x| > 9830`` o
 """
 from __future__ import annotations
 
-from .lcg import LCG, next_x
+from .lcg import LCG
 from .lcg import A as LCG_A, C as LCG_C
 from .ops import (abs_, add, addm, const, ldi, max_, min_, mulm, mulsh, mulshr, or_, slt, sub,
                   zext)
