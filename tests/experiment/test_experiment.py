@@ -148,3 +148,33 @@ def test_dask_unreachable_scheduler(tmp_path, monkeypatch):
     r = invoke("experiment", "--out", str(tmp_path / "x"), "--agents", "1", "--platform",
                "cpu", "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9")
     assert r.exit_code == 1 and "cannot connect" in r.output
+
+
+def test_sigkill_then_resume(tmp_path):
+    """A real kill -9 mid-run: the rerun completes the grid, no row lost or repeated."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "exp"
+    cmd = [sys.executable, "-m", "ucc.cli", "experiment", "--out", str(out), "--agents", "8",
+           "--budgets", "15000", "--platform", "cpu", "--trials", "3", "--workers", "1",
+           "--no-progress"]
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    csv_path = out / "agents.csv"
+    t0 = time.time()
+    while time.time() - t0 < 30:
+        if csv_path.exists() and len(csv_path.read_bytes().splitlines()) >= 4:
+            break
+        time.sleep(0.02)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    before = len(read_rows(csv_path))
+    assert before >= 3
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rows = read_rows(csv_path)
+    keys = [(x["platform"], x["budget"], x["seed"]) for x in rows]
+    assert len(keys) == len(set(keys)) == 16
+    if before < 16:
+        assert f"{before} done" in r.stderr

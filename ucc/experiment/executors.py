@@ -12,6 +12,18 @@ from typing import Iterable, Iterator
 from .runner import ExperimentError, Task, run_task
 
 
+def _worker_init() -> None:
+    """Linux: a worker ends with its parent (a killed `ucc experiment` leaves no
+    orphans computing rows nobody records)."""
+    try:
+        import ctypes
+        import signal
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM))          # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def local(tasks: list[Task], workers: int) -> Iterator[list[dict]]:
     if workers <= 1:
         for t in tasks:
@@ -21,7 +33,8 @@ def local(tasks: list[Task], workers: int) -> Iterator[list[dict]]:
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     ctx = mp.get_context("spawn" if mp.get_start_method(allow_none=True) == "spawn"
                          else "fork")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                             initializer=_worker_init) as pool:
         pending = {pool.submit(run_task, t) for t in tasks}
         try:
             while pending:
