@@ -178,3 +178,9 @@ def test_sigkill_then_resume(tmp_path):
     assert len(keys) == len(set(keys)) == 16
     if before < 16:
         assert f"{before} done" in r.stderr
+
+
+def test_progress_bar(tmp_path):
+    r = invoke("experiment", "--out", str(tmp_path / "p"), "--agents", "1", "--budgets",
+               "100", "--platform", "cpu", "--trials", "1", "--workers", "1", "--progress")
+    assert r.exit_code == 0 and "2/2" in r.output and "agent" in r.output

@@ -170,6 +170,10 @@ def figure(summary: dict, path: Path, dpi: int = 100) -> None:
             pap = PAPER.get((p, metric), {})
             px = [b / 1000.0 for b, val in pap.items() if not isinstance(val, str)]
             py = [val for val in pap.values() if not isinstance(val, str)]
+            approx = sorted(b / 1000.0 for b, val in pap.items() if isinstance(val, str))
+            if approx:                                  # "near 30% from 60,000 onward"
+                ax.plot(approx, [float(pap[int(b * 1000)].lstrip("≈")) for b in approx],
+                        "--", color="C3", lw=1.2, label="paper: ≈")
             if px:
                 ax.plot(px, py, "s", color="C3", ms=6, mfc="none", mew=1.5,
                         label="paper (text)")
