@@ -392,14 +392,18 @@ def explain_text(code: str, doc: str) -> str | None:
 @diag_format_option
 @guarded
 def explain(code, diag_format):
-    """Explain a diagnostic code (E0xxx or W0xxx) from docs/diagnostics.md."""
+    """Explain a diagnostic code (E0xxx, E1xxx or W0xxx) from docs/diagnostics.md and
+    docs/network.md (the network-file and run-time codes)."""
     from .docgen import REPO_ROOT
     code = code.upper()
-    path = REPO_ROOT / "docs" / "diagnostics.md"
-    try:
-        doc = path.read_text(encoding="utf-8")
-    except OSError:
-        raise fail("E0910", f"{path}: cannot read the diagnostics reference") from None
+    docs = []
+    for name in ("diagnostics.md", "network.md"):
+        path = REPO_ROOT / "docs" / name
+        try:
+            docs.append(path.read_text(encoding="utf-8"))
+        except OSError:
+            raise fail("E0910", f"{path}: cannot read the diagnostics reference") from None
+    doc = "\n".join(docs)
     text = explain_text(code, doc)
     if text is None:
         known = sorted(set(re.findall(r"\b([EW]\d{4})\b", doc)))
