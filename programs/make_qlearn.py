@@ -36,13 +36,20 @@ def flow(items):
     return "[" + ", ".join(str(x) for x in items) + "]"
 
 
-def main(out: Path, exact: bool = False) -> None:
+def main(out: Path, exact: bool = False, fresh: bool = False) -> None:
+    """exact: the output layer writes new Q-values exactly at T8 (qlearn-exact.yaml).
+    fresh: Q(s_t, .) is read again at T1, after the previous turn's write, so the update
+    starts from the current value (qlearn-fresh.yaml; O_R0 and O_R1 are not needed)."""
     th, om = bins(THETA_EDGES), bins(OMEGA_EDGES)
     cells = [(t, o) for t in th for o in om]          # index = bin_theta * 12 + bin_omega
     L = []
     w = L.append
-    name = "qlearn-exact.yaml" if exact else "qlearn.yaml"
-    if exact:
+    name = "qlearn-fresh.yaml" if fresh else "qlearn-exact.yaml" if exact else "qlearn.yaml"
+    if fresh:
+        w("# qlearn-fresh.yaml: the paper's circuit reading Q(s_t, .) afresh: S_t sends s_t to")
+        w("# the input layer again at T8, so the output layer reads the Q-values at T1, after")
+        w("# the previous turn's write, and O_t holds current values (docs/qlearn.md).")
+    elif exact:
         w("# qlearn-exact.yaml: the paper's circuit with an exact Q-table write: the output")
         w("# layer writes the new Q-value itself at T8 instead of adding new - old to a")
         w("# weight that may have changed since old was read (docs/qlearn.md).")
@@ -52,7 +59,7 @@ def main(out: Path, exact: bool = False) -> None:
     w("#")
     w(f"#   ucc run programs/{name} --updates 50000 --seed 1 --save-policy p.json")
     w("description: on-chip tabular Q-learning of CartPole (train"
-      + (", exact write)" if exact else ")"))
+      + (", fresh read)" if fresh else ", exact write)" if exact else ")"))
     w("steps: 450000                    # 50,000 turns of the nine-step loop (the paper's peak)")
     w("seed: 1")
     w("")
@@ -83,6 +90,8 @@ def main(out: Path, exact: bool = False) -> None:
         ("Wu", "weight_trace.uc", 2, {"params": {"me": flow([-1, 1])}
                                       | ({"exact": 1} if exact else {})}),
     ]
+    if fresh:
+        pops = [p for p in pops if p[0] not in ("OR0", "OR1")]
     for name, prog, size, extra in pops:
         w(f"  {name}:")
         w(f"    program: {prog}")
@@ -115,11 +124,11 @@ def main(out: Path, exact: bool = False) -> None:
     conn("Rc.halt", "G.inhibit", "dense", -1, post=[2])
     w("  # gates: the layer on the right is active at the step named")
     gates("Cp", "gate", 0)
-    gates("Ip", "gate", 1, 7)
+    gates("Ip", "gate", *((0, 1, 7) if fresh else (1, 7)))
     gates("Rc", "gate", 1)
     gates("Rw0", "store", 1), gates("Rw0", "emit", 1)
     gates("St1", "store", 1), gates("St1", "emit", 6)
-    gates("Op", "g_emit", 2), gates("Op", "g_trace", 6)
+    gates("Op", "g_emit", *((1, 2) if fresh else (2,))), gates("Op", "g_trace", 6)
     if exact:
         gates("Op", "g_write", 8)
     gates("Ra", "gate", 2)
@@ -128,14 +137,16 @@ def main(out: Path, exact: bool = False) -> None:
     gates("As", "gate", 3)
     gates("Tg", "gate", 3)
     gates("A1", "store", 3), gates("A1", "emit", 3)
-    gates("OR0", "store", 3), gates("OR0", "emit", 3)
+    if not fresh:
+        gates("OR0", "store", 3), gates("OR0", "emit", 3)
     gates("At", "emit", 3), gates("At", "store", 4)
-    gates("Ot", "emit", 3, 4), gates("Ot", "store", 5)
-    gates("OR1", "store", 4), gates("OR1", "emit", 4)
+    gates("Ot", "emit", 3, 4), gates("Ot", "store", 2 if fresh else 5)
+    if not fresh:
+        gates("OR1", "store", 4), gates("OR1", "emit", 4)
     gates("AR", "store", 4), gates("AR", "emit", 8)
     gates("Up", "gate", 4)
     gates("Wu", "gate", 5)
-    gates("St", "emit", 6), gates("St", "store", 7)
+    gates("St", "emit", *((6, 8) if fresh else (6,))), gates("St", "store", 7)
     w("  # T0: the CartPole neuron sends its state and reward")
     conn("Cp.theta_out", "Ip.theta", "dense", 1)
     conn("Cp.theta_dot_out", "Ip.omega", "dense", 1)
@@ -159,7 +170,10 @@ def main(out: Path, exact: bool = False) -> None:
     conn("Op.qout", "As.qdiff", "dense", flow([[-1, 1]]))
     conn("Op.qout", "Tg.q0", "dense", 1, pre=[0])
     conn("Op.qout", "Tg.q1", "dense", 1, pre=[1])
-    conn("Op.qout", "OR0.value", "one_to_one", 1)
+    if fresh:
+        conn("Op.qout", "Ot.value", "one_to_one", 1)     # T1: the fresh Q(s_t, .)
+    else:
+        conn("Op.qout", "OR0.value", "one_to_one", 1)
     conn("Rw1.held_out", "Tg.reward", "dense", 8)
     conn("Ra.action", "As.override", "dense", 1)
     conn("A0.held_out", "A1.value", "dense", 1)
@@ -170,14 +184,16 @@ def main(out: Path, exact: bool = False) -> None:
     conn("Tg.target", "Up.target", "dense", 1)
     conn("A1.held_out", "Up.alpha", "dense", 1)
     conn("Ot.held_out", "Up.qold", "one_to_one", 1)
-    conn("OR0.held_out", "OR1.value", "one_to_one", 1)
+    if not fresh:
+        conn("OR0.held_out", "OR1.value", "one_to_one", 1)
     w("  # T4: U to Wu (with Q(s_t, a): v_a = U_a + Q_a); O_R1 refreshes O_t")
     conn("Up.du", "Wu.v0", "dense", 1, pre=[0])
     conn("Up.du", "Wu.v1", "dense", 1, pre=[1])
     conn("Ot.held_out", "Wu.v0", "dense", 1, pre=[0])
     conn("Ot.held_out", "Wu.v1", "dense", 1, pre=[1])
     conn("Ot.held_out", "Wu.qold", "one_to_one", 1)
-    conn("OR1.held_out", "Ot.value", "one_to_one", 1)
+    if not fresh:
+        conn("OR1.held_out", "Ot.value", "one_to_one", 1)
     w("  # T5: y1 = new - old to the output layer (its learning trace)")
     conn("Wu.y", "Op.y", "one_to_one", 1)
     if exact:
@@ -283,4 +299,5 @@ if __name__ == "__main__":
     here = Path(__file__).parent
     main(here / "qlearn.yaml")
     main(here / "qlearn-exact.yaml", exact=True)
+    main(here / "qlearn-fresh.yaml", fresh=True)
     infer(here / "qlearn-infer.yaml")

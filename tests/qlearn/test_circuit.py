@@ -45,12 +45,17 @@ def expected_write(q_prev, a_prev, reward, alpha, q_now):
     return [new[0] - q_prev[0], new[1] - q_prev[1]]
 
 
-@pytest.mark.parametrize("engine,agents,turns,exact", [
-    ("batched", 3, 400, False), ("reference", 1, 40, False), ("batched", 3, 400, True)])
-def test_every_turn_writes_the_q_learning_update(engine, agents, turns, exact):
-    """The paper's write adds y1 = new - old to the weight; the exact write (qlearn-exact)
-    sets every Q-value whose new value differs from the one read a turn earlier."""
-    net = load_network(PROGRAMS / ("qlearn-exact.yaml" if exact else "qlearn.yaml"))
+@pytest.mark.parametrize("engine,agents,turns,variant", [
+    ("batched", 3, 400, "paper"), ("reference", 1, 40, "paper"), ("batched", 3, 400, "exact"),
+    ("batched", 3, 400, "fresh"), ("reference", 1, 30, "fresh")])
+def test_every_turn_writes_the_q_learning_update(engine, agents, turns, variant):
+    """The paper's write adds y1 = new - old to the weight, old being Q(s_t, .) as read a
+    turn earlier; the exact write (qlearn-exact) sets every Q-value whose new value
+    differs from that old one; the fresh read (qlearn-fresh) computes from the current
+    Q(s_t, .), read again after the previous turn's write."""
+    exact = variant == "exact"
+    net = load_network(PROGRAMS / {"paper": "qlearn.yaml", "exact": "qlearn-exact.yaml",
+                                   "fresh": "qlearn-fresh.yaml"}[variant])
     sim = Simulation(net, agents=agents, seed=11, engine=engine)
     spec = yaml.safe_load(NET.read_text())["populations"]["Ip"]["params"]
     edges_th = sorted(set(spec["th_lo"]) - {-(1 << 23)})
@@ -79,6 +84,8 @@ def test_every_turn_writes_the_q_learning_update(engine, agents, turns, exact):
             want = W_before[g].copy()
             if prev[g] is not None:
                 s_prev, a_prev, q_prev = prev[g]
+                if variant == "fresh":
+                    q_prev = [int(W_before[g, 0, s_prev]), int(W_before[g, 1, s_prev])]
                 y = expected_write(q_prev, a_prev, int(obs["r"][g]), int(obs["alpha"][g]),
                                    q_now)
                 for act in (0, 1):

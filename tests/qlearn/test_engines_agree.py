@@ -12,6 +12,7 @@ PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 
 
 @pytest.mark.parametrize("name,steps", [("qlearn.yaml", 9 * 60), ("qlearn-exact.yaml", 9 * 60),
+                                        ("qlearn-fresh.yaml", 9 * 60),
                                         ("qlearn-infer.yaml", 4 * 120)])
 def test_reference_and_batched_agree(name, steps):
     net = load_network(PROGRAMS / name)
