@@ -81,14 +81,21 @@ def export_policies(sim, net, meta: dict) -> list[Policy]:
         m = dict(meta)
         m["seed"] = int(sim.seed) + a
         if rate:
-            turns = int(sim.get(rate, "turns")[a, 0])
-            score = int(sim.get(rate, "score")[a, 0])
-            stop = int(sim.get(rate, "stop_score")[a, 0])
+            turns, score, stop = (_rate_reg(sim, rate, r, a)
+                                  for r in ("turns", "score", "stop_score"))
             m["early_stop"] = score >= stop
             m["turns"] = turns
             m["updates"] = turns - 1 if m["early_stop"] else turns
         out.append(Policy(edges=edges, q=W[a].astype(int).tolist(), meta=m))
     return out
+
+
+def _rate_reg(sim, pop: str, reg: str, agent: int) -> int:
+    try:
+        return int(sim.get(pop, reg)[agent, 0])
+    except KeyError:
+        raise error("E1140", f"policy.rate: population '{pop}' has no register '{reg}' "
+                             f"(the rate calculator's score, stop_score and turns)") from None
 
 
 def save_policies(policies: list[Policy], path: str) -> list[str]:
@@ -110,6 +117,21 @@ def save_policies(policies: list[Policy], path: str) -> list[str]:
         write(f, pol)
         names.append(str(f))
     return names
+
+
+def check_target(path: str, agents: int) -> None:
+    """Fail before a run when its policies could not be written afterwards."""
+    p = Path(path)
+    if agents == 1 and not (p.exists() and p.is_dir()):
+        _writable(p.parent if str(p.parent) else Path("."))
+    elif p.exists() and not p.is_dir():
+        raise error("E1141", f"--save-policy {path}: with several agents this must be a "
+                             f"folder, and a file of that name exists")
+    else:
+        q = p
+        while not q.exists():
+            q = q.parent
+        _writable(q)
 
 
 def _writable(d: Path) -> None:
@@ -171,9 +193,8 @@ def training_summary(sim, net) -> list[str]:
         learned = int((W[a] != init).sum())
         text = f"agent {a} (seed {int(sim.seed) + a}): {learned} of {W[a].size} Q-values learned"
         if rate:
-            turns = int(sim.get(rate, "turns")[a, 0])
-            score = int(sim.get(rate, "score")[a, 0])
-            stop = int(sim.get(rate, "stop_score")[a, 0])
+            turns, score, stop = (_rate_reg(sim, rate, r, a)
+                                  for r in ("turns", "score", "stop_score"))
             text += (f", {turns} turns, episode score {score}"
                      + (" (stopped early: the score reached "
                         f"{stop})" if score >= stop else ""))

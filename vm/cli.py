@@ -120,9 +120,10 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
     if policy is not None:
         from ucc.qlearn import load_policy
         load_policy(sim, network, policy)
-    if save_policy is not None and not network.policy:
-        from ucc.qlearn import export_policies
-        export_policies(sim, network, {})          # diagnoses a missing section now
+    if save_policy is not None:                    # diagnose now, not after a long run
+        from ucc.qlearn import check_target, export_policies
+        export_policies(sim, network, {})
+        check_target(save_policy, sim.agents)
     work = steps * sim.agents * network.neurons()
     show = progress if progress is not None else \
         (work >= PROGRESS_MIN_UPDATES and sys.stderr.isatty() and not trace)
