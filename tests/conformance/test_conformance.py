@@ -47,16 +47,22 @@ def test_conformance(mn, engine):
     for k, c in enumerate(cases):
         body = [tuple(ins) for ins in c["program"]]
         add_pop(net, f"c{k}", obj(f"{mn}{k}", body, inputs=PORTS_IN, outputs=PORTS_OUT), 1)
-    sim = Simulation(net, engine=engine)
-    for k, c in enumerate(cases):
+    run_and_check(Simulation(net, engine=engine),
+                  [(f"c{k}", mn, k, c) for k, c in enumerate(cases)])
+
+
+def run_and_check(sim, todo):
+    """Set each case's registers and inputs in its population (name, mnemonic, case
+    number, case), run one step, and check registers, spikes, traces and overflows."""
+    for name, mn, k, c in todo:
         for r, v in enumerate(c["regs"]):
-            sim.set(f"c{k}", f"r{r}", v)
+            sim.set(name, f"r{r}", v)
         for p, v in enumerate(c["inputs"]):
             if v:
-                sim.inject(f"c{k}", f"in{p}", v)
+                sim.inject(name, f"in{p}", v)
     sim.step()
-    for k, c in enumerate(cases):
-        ps = sim.state.pops[f"c{k}"]
+    for name, mn, k, c in todo:
+        ps = sim.state.pops[name]
         where = f"{mn} case {k}: {c['program'][0]} regs={c['regs']}"
         assert ps.regs[:, 0, 0].tolist() == c["expect_regs"], where
         spikes = {str(p): int(ps.out[p, 0, 0]) for p in range(ps.out.shape[0])

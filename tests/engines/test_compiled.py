@@ -18,10 +18,11 @@ sys.path.insert(0, str(ROOT / "tests" / "conformance"))
 
 from ucc.backend import cgen  # noqa: E402
 from ucc.isa.table import INSTRUCTIONS, MNEMONICS  # noqa: E402
-from vm import Simulation, VMFault, load_network  # noqa: E402
+from vm import Simulation, load_network  # noqa: E402
 from vm.compiled import CompilerUnavailable, compiler  # noqa: E402
 
 import test_vm_diff as D  # noqa: E402
+import vmbuild  # noqa: E402
 from vmbuild import P, add_pop, connect, network, obj  # noqa: E402
 
 try:
@@ -37,20 +38,7 @@ def test_every_mnemonic_has_a_c_template():
 
 def run_engines(net, steps, injections=None, strict=False, agents=2, seed=11,
                 engines=("reference", "compiled"), pop="X"):
-    out = []
-    for engine in engines:
-        sim = Simulation(net, agents=agents, seed=seed, engine=engine, strict=strict)
-        snaps, fault = [], None
-        try:
-            for s in range(steps):
-                for port, vals in (injections[s] if injections else []):
-                    sim.inject(pop, port, vals)
-                sim.step()
-                snaps.append(sim.snapshot())
-        except VMFault as f:
-            fault = f.key()
-        out.append((snaps, fault))
-    return out
+    return vmbuild.run_engines(net, steps, injections, strict, agents, seed, engines, pop)
 
 
 # ------------------------------------------------------------------ random programs
@@ -170,24 +158,7 @@ def test_conformance_cases():
             name = f"{mn}_{k}"
             add_pop(net, name, obj(name, body, inputs=T.PORTS_IN, outputs=T.PORTS_OUT), 1)
             todo.append((name, mn, k, c))
-    sim = Simulation(net, engine="compiled")
-    for name, mn, k, c in todo:
-        for r, v in enumerate(c["regs"]):
-            sim.set(name, f"r{r}", v)
-        for p, v in enumerate(c["inputs"]):
-            if v:
-                sim.inject(name, f"in{p}", v)
-    sim.step()
-    for name, mn, k, c in todo:
-        ps = sim.state.pops[name]
-        where = f"{mn} case {k}: {c['program'][0]} regs={c['regs']}"
-        assert ps.regs[:, 0, 0].tolist() == c["expect_regs"], where
-        spikes = {str(p): int(ps.out[p, 0, 0]) for p in range(ps.out.shape[0])
-                  if ps.sent[p, 0, 0]}
-        assert spikes == c["expect_spikes"], where
-        for t, y in c["expect_traces"].items():
-            assert int(ps.traces[int(t) - 1, 0, 0]) == y, where
-        assert int(ps.ovf.sum()) == c["overflow_events"], where
+    T.run_and_check(Simulation(net, engine="compiled"), todo)
 
 
 # ------------------------------------------------------------------ security

@@ -8,10 +8,9 @@ from hypothesis import strategies as st
 
 from ucc.isa.encoding import operand_range
 from ucc.isa.table import INSTRUCTIONS
-from vm import Simulation, VMFault
 from vm.rule import parse_rule
 from vm.spec import Learning
-from vmbuild import P, add_pop, connect, network, obj
+from vmbuild import P, add_pop, connect, network, obj, run_engines
 
 NREGS = 6
 LO, HI = P.state_range
@@ -79,20 +78,7 @@ def build(prog, regs, size, learn):
 
 
 def run_both(net, steps, injections, strict=False, agents=2):
-    out = []
-    for engine in ("reference", "batched"):
-        sim = Simulation(net, agents=agents, seed=11, engine=engine, strict=strict)
-        snaps, fault = [], None
-        try:
-            for s in range(steps):
-                for port, vals in injections[s]:
-                    sim.inject("X", port, vals)
-                sim.step()
-                snaps.append(sim.snapshot())
-        except VMFault as f:
-            fault = f.key()
-        out.append((snaps, fault))
-    return out
+    return run_engines(net, steps, injections, strict=strict, agents=agents)
 
 
 def assert_same(a, b):

@@ -84,3 +84,24 @@ def relay_obj():
         ("rdin", 2, 1), ("add", 0, 0, 2), ("addi", 0, 0, 1), ("send", 0, 0),
         "done:", ("end",)], regs=["value", ("g", "temp", 0), ("d", "temp", 0)],
         inputs=["gate", "data"], outputs=["out"])
+
+
+def run_engines(net, steps, injections=None, strict=False, agents=2, seed=11,
+                engines=("reference", "batched"), pop="X"):
+    """Run ``net`` on each engine; per engine (snapshots after every step, fault key).
+    ``injections[s]`` lists (port, values) injected into ``pop`` before step s."""
+    from vm import Simulation, VMFault
+    out = []
+    for engine in engines:
+        sim = Simulation(net, agents=agents, seed=seed, engine=engine, strict=strict)
+        snaps, fault = [], None
+        try:
+            for s in range(steps):
+                for port, vals in (injections[s] if injections else []):
+                    sim.inject(pop, port, vals)
+                sim.step()
+                snaps.append(sim.snapshot())
+        except VMFault as f:
+            fault = f.key()
+        out.append((snaps, fault))
+    return out
