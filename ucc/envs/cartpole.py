@@ -75,6 +75,17 @@ def to_q12(value: float) -> int:
     return math.floor(float(value) * ONE + 0.5)
 
 
+def start_option(options: dict[str, Any] | None):
+    """The ``state`` reset option (or None); any other option is an error."""
+    if not options:
+        return None
+    unknown = sorted(set(options) - {"state"})
+    if unknown:
+        raise ValueError(f"ucc/CartPole: unknown reset option(s) {unknown}; "
+                         "the only option is 'state': [x, x_dot, theta, theta_dot]")
+    return options.get("state")
+
+
 class VMCartPoleEnv(gym.Env):
     """CartPole whose dynamics, failure test and resets run as microcode in the ucc VM.
 
@@ -168,13 +179,7 @@ class VMCartPoleEnv(gym.Env):
     # ------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        start = None
-        if options:
-            unknown = sorted(set(options) - {"state"})
-            if unknown:
-                raise ValueError(f"ucc/CartPole: unknown reset option(s) {unknown}; "
-                                 "the only option is 'state': [x, x_dot, theta, theta_dot]")
-            start = options.get("state")
+        start = start_option(options)
         if start is not None:
             q = self._parse_state(start)         # validate before touching the VM
         if seed is not None:

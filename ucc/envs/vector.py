@@ -21,7 +21,7 @@ from gymnasium.vector.utils import batch_space
 
 from ucc.fixedpoint.lcg import MASK as LCG_MASK
 
-from .cartpole import ONE, OUT_PORTS, POP, VMCartPoleEnv, network, seed_register
+from .cartpole import ONE, OUT_PORTS, POP, VMCartPoleEnv, network, seed_register, start_option
 
 
 class VMCartPoleVectorEnv(VectorEnv):
@@ -82,13 +82,7 @@ class VMCartPoleVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int] | None = None,
               options: dict[str, Any] | None = None):
         super().reset(seed=seed if not isinstance(seed, (list, tuple)) else seed[0])
-        start = None
-        if options:
-            unknown = sorted(set(options) - {"state"})
-            if unknown:
-                raise ValueError(f"ucc/CartPole: unknown reset option(s) {unknown}; "
-                                 "the only option is 'state'")
-            start = options.get("state")
+        start = start_option(options)
         if start is not None:
             try:
                 arr = np.asarray(start, dtype=np.float64)
