@@ -187,6 +187,8 @@ class LazyGroup(click.Group):
 
     def get_command(self, ctx, name):
         cmd = super().get_command(ctx, name)
+        if cmd is None and name in LAZY_COMMANDS:
+            cmd = self._lazy(name)         # built in: no need to scan the entry points
         if cmd is None:
             for n, spec in self._entry_points().items():
                 LAZY_COMMANDS.setdefault(n, spec)
