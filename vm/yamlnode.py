@@ -14,11 +14,9 @@ _MAP, _SEQ = yaml.MappingNode, yaml.SequenceNode
 
 
 def _construct(node):
-    loader = yaml.SafeLoader("")
-    try:
-        return loader.construct_object(node, deep=True)
-    finally:
-        loader.dispose()
+    # SafeLoader's constructor alone: a whole SafeLoader("") would also set up a reader,
+    # scanner and parser that constructing a composed node never uses
+    return yaml.constructor.SafeConstructor().construct_object(node, deep=True)
 
 
 class Y:
