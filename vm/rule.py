@@ -11,8 +11,6 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
-import lark
-
 from ucc.diag import DiagnosticError, Span, did_you_mean, error
 from ucc.profile import Profile
 
@@ -26,6 +24,7 @@ MAX_EXP = 30          # |K| in 2^K
 
 def parser() -> lark.Lark:
     global _PARSER
+    import lark       # here, not at the top: a network whose rules are cached needs no lark
     if _PARSER is None:
         try:
             import importlib.resources as ir
@@ -109,6 +108,7 @@ def parse_rule(text: str, profile: Profile, span_of=None) -> Rule:
     def fail(msg: str, col0: int, *notes: str) -> DiagnosticError:
         return error("E1401", f"learning rule: {msg}", span_of(col0), *notes)
 
+    import lark
     try:
         tree = parser().parse(text)
     except lark.UnexpectedCharacters as e:
