@@ -2,6 +2,7 @@
 
     lower_file(path, profile, source=None) -> LoweredProgram    (raises DiagnosticError)
     compile_file(path, profile, source=None) -> Object          (lower_file + assemble)
+    compile_file_cached(path, profile) -> Object                (through ucc.cache)
 
 ``source`` lets callers pass the text instead of reading ``path`` (includes are still
 resolved relative to ``path``).  Every source text is registered with
@@ -9,24 +10,38 @@ resolved relative to ``path``).  Every source text is registered with
 """
 from __future__ import annotations
 
+import hashlib
+import os
 import sys
 
+from . import cache
 from .backend.assemble import assemble
 from .backend.objfile import Object
-from .diag import Diagnostic, DiagnosticError
+from .diag import SOURCES, Diagnostic, DiagnosticError
 from .ir import LoweredProgram
 from .profile import Profile
 
 _DEPTH = 20000
 
 
-def lower_file(path: str, profile: Profile, source: str | None = None) -> LoweredProgram:
+def lower_file(path: str, profile: Profile, source: str | None = None,
+               reads: list | None = None) -> LoweredProgram:
+    """``reads``, when given, collects (path, text) of every file the compiler read."""
     from .lower.program import Lowerer
     old = sys.getrecursionlimit()
     if old < _DEPTH:
         sys.setrecursionlimit(_DEPTH)
     try:
-        return Lowerer(profile).run(str(path), source)
+        lw = Lowerer(profile)
+        if reads is not None:
+            inner = lw.read_source
+
+            def read_source(p, span=None, src=None):
+                text = inner(p, span, src)
+                reads.append((p, text))
+                return text
+            lw.read_source = read_source
+        return lw.run(str(path), source)
     except DiagnosticError:
         raise
     except RecursionError:
@@ -43,3 +58,68 @@ def lower_file(path: str, profile: Profile, source: str | None = None) -> Lowere
 
 def compile_file(path: str, profile: Profile, source: str | None = None) -> Object:
     return assemble(lower_file(path, profile, source), profile)
+
+
+def compile_file_cached(path: str, profile: Profile) -> Object:
+    """``compile_file(path, profile)``, its result kept in the start-up cache (ucc/cache.py).
+
+    The key is the path, its bytes and the profile; the entry lists every file read
+    (the main file and its includes: path, real path, SHA-256 of the bytes) and is used
+    only while all of them are unchanged.  Their texts go to ``SOURCES`` as a compile
+    would put them.  Programs with errors are never stored, so they are compiled (and
+    report) as without the cache."""
+    path = str(path)
+    raw = _read(path) if cache.enabled() else None
+    if raw is None:
+        return compile_file(path, profile)
+    k = cache.key("program", cache.profile_fingerprint(profile), path, raw)
+    entry = cache.load("program", k)
+    if _fresh(entry):
+        for p, text in entry["texts"]:
+            SOURCES.add(p, text)
+        return entry["object"]
+    reads: list = []
+    obj = assemble(lower_file(path, profile, None, reads), profile)
+    deps = []
+    for p, text in reads:
+        data = raw if p == path else _read(p)
+        if data is None or _normalize(data) != text:
+            return obj                  # changed while compiling: do not store
+        deps.append((p, os.path.realpath(p), hashlib.sha256(data).hexdigest()))
+    if deps and deps[0][0] == path:
+        cache.store("program", k, {"deps": deps, "texts": reads, "object": obj})
+    return obj
+
+
+def _read(path: str) -> bytes | None:
+    try:
+        with open(path, "rb") as f:
+            return f.read()
+    except (OSError, ValueError):
+        return None
+
+
+def _normalize(data: bytes) -> str | None:
+    """The text the compiler sees for these bytes (as Lowerer.read_source makes it)."""
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        return None
+    return text.replace("\r\n", "\n").replace("\r", "\n").lstrip("\ufeff")
+
+
+def _fresh(entry) -> bool:
+    """Whether a cache entry is well formed and every file it read is unchanged."""
+    try:
+        if not isinstance(entry, dict) or not isinstance(entry["object"], Object):
+            return False
+        for p, real, digest in entry["deps"]:
+            data = _read(p)
+            if data is None or hashlib.sha256(data).hexdigest() != digest or \
+                    os.path.realpath(p) != real:
+                return False
+        return all(isinstance(p, str) and isinstance(t, str) for p, t in entry["texts"])
+    except (KeyError, TypeError, ValueError, OSError):
+        return False

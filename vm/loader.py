@@ -1,7 +1,8 @@
 """net.yaml -> :class:`vm.spec.Network`, validated; every error names file, key and line.
 
 Schema: docs/network.md.  Programs are ``.uc`` (compiled on load through
-``ucc.frontend.compile_file``) or ``.ucx`` objects, with paths relative to the YAML file.
+``ucc.frontend.compile_file_cached``, see ucc/cache.py) or ``.ucx`` objects, with paths
+relative to the YAML file.
 """
 from __future__ import annotations
 
@@ -9,13 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
+from ucc import cache as load_cache
 from ucc.backend import objfile
 from ucc.diag import Diagnostic, DiagnosticError, Span, did_you_mean, error
 from ucc.profile import Profile, ProfileError, load_profile
 
 from . import initexpr
 from .program import Program, load_program, resolve_register
-from .rule import parse_rule
+from .rule import Rule, parse_rule
 from .spec import (Connection, Gating, Init, Inject, Learning, Network, Population,
                    resolve_probe)
 from .yamlnode import Y, compose
@@ -116,11 +118,11 @@ def _program(y: Y, net: Network, base: Path, cache: dict) -> Program:
     try:
         if p.suffix == ".uc":
             try:
-                from ucc.frontend import compile_file
+                from ucc.frontend import compile_file_cached
             except ImportError:
                 raise y.err("E1112", f"cannot compile '{rel}': the .uc front end is not "
                                      "installed; give a compiled .ucx") from None
-            obj = compile_file(str(p), net.profile)
+            obj = compile_file_cached(str(p), net.profile)
         elif p.suffix == ".ucx":
             obj = objfile.load(p)
             if obj.profile != net.profile.name:
@@ -324,8 +326,8 @@ def _learning(y: Y, prof: Profile) -> Learning:
     seen = set()
     for item, part, start in pieces:
         try:
-            rule = parse_rule(part, prof,
-                              lambda i, item=item, start=start: _rule_span(item, start + i))
+            rule = _parse_rule(part, prof,
+                               lambda i, item=item, start=start: _rule_span(item, start + i))
         except DiagnosticError as e:
             for d in e.diagnostics:
                 d.message = f"{item.path}: {d.message}"
@@ -346,6 +348,17 @@ def _learning(y: Y, prof: Profile) -> Learning:
     lo, hi = prof.tag_range
     tag = f["tag"].integer(lo, hi) if "tag" in f else 0
     return Learning(rules, rounding, tag)
+
+
+def _parse_rule(text: str, prof: Profile, span_of) -> Rule:
+    """``parse_rule`` through the start-up cache (ucc/cache.py); errors are never stored."""
+    k = load_cache.key("rule", load_cache.profile_fingerprint(prof), text)
+    rule = load_cache.load("rule", k)
+    if isinstance(rule, Rule) and rule.text == text:
+        return rule
+    rule = parse_rule(text, prof, span_of)
+    load_cache.store("rule", k, rule)
+    return rule
 
 
 def _rule_span(item: Y, index: int) -> Span:

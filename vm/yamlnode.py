@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import yaml
 
+from ucc import cache
 from ucc.diag import DiagnosticError, Span, did_you_mean, error
 
 _MAP, _SEQ = yaml.MappingNode, yaml.SequenceNode
@@ -148,7 +149,14 @@ class Y:
 
 
 def compose(text: str, file: str) -> Y:
-    """Parse YAML text into a :class:`Y`; malformed YAML becomes a positioned diagnostic."""
+    """Parse YAML text into a :class:`Y`; malformed YAML becomes a positioned diagnostic.
+
+    The node tree of a text composed before comes from the start-up cache (ucc/cache.py):
+    the same nodes, marks and buffer as composing again; malformed YAML is never stored."""
+    k = cache.key("yaml", yaml.__version__, text)
+    node = cache.load("yaml", k)
+    if isinstance(node, yaml.Node):
+        return Y(node, file)
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as e:
@@ -163,6 +171,7 @@ def compose(text: str, file: str) -> Y:
         raise error("E1101", f"{file}: malformed YAML: {e}") from None
     if node is None:
         raise error("E1101", f"{file}: empty network file", Span(file, 1, 1))
+    cache.store("yaml", k, node)
     return Y(node, file)
 
 
