@@ -75,11 +75,12 @@ def _cpu_id() -> str:
     return ident
 
 
-def build(source: str) -> tuple[ctypes.CDLL, float]:
+def build(source: str, flags: list[str] | None = None) -> tuple[ctypes.CDLL, float]:
     """Compile (or fetch from the cache) and load; returns (library, seconds spent)."""
     import time
     cc = compiler()
-    key = hashlib.sha256((source + "\0" + " ".join(FLAGS) + "\0" + cc + "\0" + _cpu_id()
+    flags = FLAGS if flags is None else flags
+    key = hashlib.sha256((source + "\0" + " ".join(flags) + "\0" + cc + "\0" + _cpu_id()
                           ).encode()).hexdigest()
     if key in _LIBS:
         return _LIBS[key], 0.0
@@ -92,7 +93,7 @@ def build(source: str) -> tuple[ctypes.CDLL, float]:
             src = Path(tmp) / "net.c"
             src.write_text(source)
             tmp_so = Path(tmp) / "net.so"
-            r = subprocess.run([cc, *FLAGS, "-o", str(tmp_so), str(src)],
+            r = subprocess.run([cc, *flags, "-o", str(tmp_so), str(src)],
                                capture_output=True, text=True)
             if r.returncode != 0:
                 raise CompilerUnavailable(f"C compilation failed ({cc}):\n{r.stderr[-2000:]}")
@@ -114,6 +115,8 @@ def _threads() -> int:
 
 class CompiledEngine:
     name = "compiled"
+    codegen = staticmethod(cgen.generate)      # the C generator (vm.lanes overrides it)
+    flags: list[str] | None = None             # None: FLAGS
 
     def __init__(self, state: State, strict: bool = False, trace=None, skip_idle: bool = True):
         if trace is not None:
@@ -125,9 +128,9 @@ class CompiledEngine:
         A = state.agents
         self.pops = list(state.pops.values())
         self.conns = list(state.conns)
-        src, layout = cgen.generate(net, self.pops, self.conns)
+        src, layout = self.codegen(net, self.pops, self.conns)
         self.source = src
-        self.lib, self.compile_seconds = build(src)
+        self.lib, self.compile_seconds = build(src, self.flags)
         # engine-side arrays (flags and memos), per population / connection
         T = max(net.profile.traces, 1)
         self.aux = []

@@ -14,13 +14,14 @@ import numpy as np
 
 from .batched import BatchedEngine
 from .compiled import CompiledEngine
+from .lanes import LanesEngine
 from .program import resolve_register
 from .reference import ReferenceEngine
 from .spec import Network, Probe, resolve_probe
 from .state import State
 
 ENGINES = {"reference": ReferenceEngine, "batched": BatchedEngine,
-           "compiled": CompiledEngine}
+           "compiled": CompiledEngine, "lanes": LanesEngine}
 
 
 MAX_STATE_BYTES = 8 << 30
@@ -53,8 +54,8 @@ class Simulation:
         self.seed = seed if seed is not None else net.seed
         self.state = State(net, self.agents, self.seed)
         if engine not in ENGINES:
-            raise ValueError(f"unknown engine '{engine}' (reference, batched or compiled)")
-        kw = {"skip_idle": skip_idle} if engine in ("batched", "compiled") else {}
+            raise ValueError(f"unknown engine '{engine}' (reference, batched, compiled or lanes)")
+        kw = {"skip_idle": skip_idle} if engine != "reference" else {}
         self.engine = ENGINES[engine](self.state, strict=strict, trace=trace, **kw)
         self.probes: list[Probe] = list(net.probes)
         for key in probes or []:

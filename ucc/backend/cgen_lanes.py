@@ -1,0 +1,612 @@
+"""C code generation for the ``lanes`` VM engine (vm/lanes.py): agents in SIMD lanes.
+
+The ``compiled`` engine (ucc.backend.cgen) runs one agent at a time.  This generator
+runs a *block* of :data:`LB` agents in lockstep: every register, port, trace and weight
+of the block is a lane array ``i64[LB]`` in a block-local buffer, and every decoded
+instruction becomes one loop over the lanes under ``#pragma omp simd``, which the C
+compiler turns into vector instructions.  The instruction's C is the same as the
+compiled engine's: both take it from :data:`ucc.backend.cgen.TEMPLATES` and bound it with
+:func:`ucc.backend.cgen._bound_policy`, so there is one table of instruction semantics.
+
+Control flow is predicated.  Each lane has an active flag ``m`` and a pending branch
+target ``tg``: a taken branch parks the lane (m = 0, tg = target), a label re-activates
+the lanes parked on it, ``end`` parks a lane for good.  Branches only go forward, so one
+pass in address order runs every lane's own path.  When no lane is active the code jumps
+straight to the next label (a gated-off neuron costs a few vector operations).
+
+A block gathers its agents' state from the State arrays (layout (·, A, N)) into the
+lane buffer once per ``ucc_run`` call, runs all requested steps, and scatters it back, so
+the host interface works between calls exactly as for the other engines.  Skipping is
+exact and block-wide, as in the compiled engine: a population is skipped when no lane of
+the block received input and its last untouched run changed nothing; a plastic
+connection is re-evaluated only where x0 or a trace changed since an evaluation that
+changed nothing.  These memos live in the block buffer, so they start fresh each call.
+
+Faults: a lane records its first fault; the block stops after the population in which
+one of its lanes faulted, so the earliest (step, population, agent, neuron) is the
+reference's.  Identifiers are made from indices only and every pasted value goes through
+:func:`ucc.backend.cgen._int`.
+"""
+from __future__ import annotations
+
+from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
+
+from .cgen import (HEADER, TEMPLATES, CodegenError, K, Layout, _bound_policy, _carray, _csr,
+                   _int, rule_inputs, rule_total)
+
+LB = 8                                    # agents per block (lanes): one 512-bit vector
+
+POP_SLOTS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
+             "acc_clips", "trace_clips")
+CONN_SLOTS = ("W", "T", "clips")
+
+VECTOR_HEADER = r"""
+typedef int64_t V __attribute__((vector_size(8 * LB)));   /* one value per lane */
+typedef uint64_t U __attribute__((vector_size(8 * LB)));
+static const V ZV = {0};
+#define LD(p) (*(const V *)(p))                  /* lane arrays are 64-byte aligned */
+#define ST(p, v) (*(V *)(p) = (v))
+#define SHL(x, s) ((V)((U)(x) << (s)))
+#define BOOL(c) (-(c))                           /* a lane comparison (-1 / 0) as 1 / 0 */
+#if defined(__AVX512F__) && LB == 8
+#include <immintrin.h>
+static inline int ANY(V m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
+#elif defined(__AVX2__) && LB == 8
+#include <immintrin.h>
+static inline int ANY(V m) {
+  const __m256i lo = _mm256_set_epi64x(m[3], m[2], m[1], m[0]);
+  const __m256i hi = _mm256_set_epi64x(m[7], m[6], m[5], m[4]);
+  const __m256i x = _mm256_or_si256(lo, hi);
+  return !_mm256_testz_si256(x, x);
+}
+#else
+static inline int ANY(V m) {                     /* any lane non-zero */
+  i64 t = 0;
+  for (int l = 0; l < LB; l++) t |= m[l];
+  return t != 0;
+}
+#endif
+"""
+
+
+class Buf:
+    """Offsets (in i64 words) of the lane arrays in a block's buffer."""
+
+    def __init__(self):
+        self.size = 0
+
+    def take(self, arrays: int) -> int:
+        off = self.size
+        self.size += arrays * LB
+        return off
+
+
+def _regs_used(prog) -> list[int]:
+    """Every register an instruction names (operand or not: the C names them all)."""
+    return sorted({0} | {getattr(op, f) for op in prog.ops for f in ("rd", "ra", "rb")})
+
+
+class PopPlan:
+    """Where one population's lane arrays live in the block buffer."""
+
+    def __init__(self, k, ps, prof, buf: Buf, need_traces: bool):
+        self.k, self.ps = k, ps
+        self.N = N = int(ps.pop.size)
+        self.prog = ps.prog
+        self.used = _regs_used(ps.prog)
+        for r in self.used:
+            if not 0 <= r < prof.registers:
+                raise CodegenError(f"register {r} out of range")
+        self.pin, self.pout = ps.acc.shape[0], ps.out.shape[0]
+        self.T = max(prof.traces, 1)
+        self.has_trace = any(op.klass == TRACE for op in ps.prog.ops)
+        self.local_traces = self.has_trace or need_traces
+        self.reg = {r: buf.take(N) for r in self.used}
+        self.ovf = {r: buf.take(1) for r in self.used}
+        self.tr = [buf.take(N) for _ in range(self.T)] if self.local_traces else []
+        self.trc = [buf.take(1) for _ in range(self.T)] if self.has_trace else []
+        self.acc = [buf.take(N) for _ in range(self.pin)]
+        self.accc = [buf.take(1) for _ in range(self.pin)]
+        self.out = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
+        self.sent = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
+
+
+class ConnPlan:
+    def __init__(self, c, cs, buf: Buf, pre: PopPlan, post: PopPlan, T: int):
+        self.c, self.cs, self.cn = c, cs, cs.conn
+        self.pre, self.post = pre, post
+        self.plastic = cs.conn.plastic
+        mask = cs.conn.mask
+        self.Q, self.Pn = mask.shape
+        self.syn = [(j, i) for j in range(self.Q) for i in range(self.Pn) if mask[j, i]]
+        self.sidx = {ji: s for s, ji in enumerate(self.syn)}
+        if self.plastic:
+            n = len(self.syn)
+            self.W = buf.take(n)
+            self.Tg = buf.take(n)
+            self.clips = buf.take(1)
+            self.mx = buf.take(self.Pn)            # memo: x0 as at the last quiet evaluation
+            self.my = buf.take(T * self.Q)         # memo: traces as then
+
+
+# --------------------------------------------------------------------------- programs
+def _labels(ops) -> list[int]:
+    """Addresses that some branch or jump targets (inside the program)."""
+    n = len(ops)
+    return sorted({int(op.target) for op in ops if op.klass in (BRANCH, JUMP)
+                   and op.target < n})
+
+
+def _clip(v: str, lo: int, hi: int) -> str:
+    return f"{v} < {_int(lo)} ? {_int(lo)} : {v} > {_int(hi)} ? {_int(hi)} : {v}"
+
+
+def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) -> None:
+    """One instruction on all lanes: V values, m the active lanes (-1 / 0)."""
+    kind, tpl = TEMPLATES.get(op.ins.mnemonic, (None, None))
+    if kind is None or kind != op.klass:
+        raise CodegenError(f"no C template for '{op.ins.mnemonic}'")
+    addr = int(op.addr)
+    if track:
+        o.append(f"  cyc += m & {int(op.cycles)}; {{ const V e = m & (cyc > "
+                 f"{_int(prof.cycle_budget)}); if (ANY(e)) FAULTS(2, {addr}, e); }}")
+    ab = f"const V a = r{op.ra}, b = r{op.rb}; (void)a; (void)b;"
+    if kind == ALU:
+        bound, event = _bound_policy(op.ins.policy, Kc)
+        s = f"  {{ {ab} const V v = ZV + ({tpl('a', 'b', int(op.imm), Kc)}); V r; {bound}"
+        if event:
+            s += (f" const V e = m & (r != v); if (ANY(e)) {{ ST(O{op.rd}, LD(O{op.rd}) - e); "
+                  f"chg = 1; if (strict) FAULTS(1, {addr}, e); }}")
+        s += f" r{op.rd} = m ? r : r{op.rd}; }}"
+        o.append(s)
+    elif kind == BRANCH:
+        t = int(op.target)
+        o.append(f"  {{ {ab} const V c = m & ({tpl('a', 'b', int(op.imm), Kc)}); "
+                 f"tg = c ? ZV + {t} : tg; m &= ~c; }} if (!ANY(m)) goto {nxt};")
+    elif kind == JUMP:
+        o.append(f"  tg = m ? ZV + {int(op.target)} : tg; m = ZV; goto {nxt};")
+    elif kind == END:
+        o.append(f"  m = ZV; goto {nxt};")
+    elif kind == READ:
+        o.append(f"  r{op.rd} = m ? LD(A{int(op.port)}) : r{op.rd};")
+    elif kind == SEND:
+        plo, phi = prof.payload_range
+        q = int(op.port)
+        o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', plo, phi)}; "
+                 f"ST(OUT{q}, m ? w : LD(OUT{q})); ST(SNT{q}, LD(SNT{q}) | (m & 1)); "
+                 f"snd |= ANY(m); }}")
+    elif kind == TRACE:
+        T = pp.T
+        idx = int(op.port) - 1
+        if idx < -T or idx >= T:
+            raise CodegenError(f"word {addr}: trace y{op.port} does not exist")
+        idx %= T                          # y0 reads as the last trace, as numpy indexes
+        lo, hi = prof.trace_range
+        o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', lo, hi)}; "
+                 f"const V old = LD(Y{idx}), c = m & (w != v); ST(YC{idx}, LD(YC{idx}) - c); "
+                 f"chg |= ANY(c | (m & (w != old))); ST(Y{idx}, m ? w : old); }}")
+    elif kind == NOP:
+        o.append("  ;")
+
+
+def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
+    ops = pp.prog.ops
+    n_ops = len(ops)
+    track = pp.prog.max_cycles > prof.cycle_budget
+    labels = _labels(ops)
+    written = sorted({op.rd for op in ops if op.klass in (ALU, READ)})
+    k, N = pp.k, pp.N
+    o = [f"/* population {k}: {n_ops} words, {N} neurons */",
+         f"static void pop{k}(i64 *L, const V VALID, i64 step, int par, int strict, "
+         f"i64 *F, int *bad, int *snd_out, int *chg_out) {{",
+         "  int snd = 0, chg = 0; (void)step; (void)strict; (void)F; (void)bad;"]
+    for r in pp.used:
+        o.append(f"  i64 *R{r} = L + {pp.reg[r]}, *O{r} = L + {pp.ovf[r]}; (void)O{r};")
+    for q in range(pp.pin):
+        o.append(f"  const i64 *ACC{q} = L + {pp.acc[q]};")
+    for q in range(pp.pout):
+        o.append(f"  i64 *OUTB{q} = L + (par ? {pp.out[1][q]} : {pp.out[0][q]}), "
+                 f"*SNTB{q} = L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]});")
+    if pp.has_trace:
+        for t in range(pp.T):
+            o.append(f"  i64 *YB{t} = L + {pp.tr[t]}, *YC{t} = L + {pp.trc[t]}; (void)YB{t}; "
+                     f"(void)YC{t};")
+    o.append(f"  for (int n = 0; n < {N}; n++) {{")
+    for r in pp.used:
+        o.append(f"    V r{r} = LD(R{r} + n * LB);")
+    for q in range(pp.pin):
+        o.append(f"    const i64 *A{q} = ACC{q} + n * LB; (void)A{q};")
+    for q in range(pp.pout):
+        o.append(f"    i64 *OUT{q} = OUTB{q} + n * LB, *SNT{q} = SNTB{q} + n * LB; "
+                 f"(void)OUT{q}; (void)SNT{q};")
+    if pp.has_trace:
+        for t in range(pp.T):
+            o.append(f"    i64 *Y{t} = YB{t} + n * LB; (void)Y{t};")
+    o.append("    V m = VALID, tg = ZV - 1; (void)tg;")
+    if track:
+        o.append("    V cyc = ZV;")
+    body: list[str] = []
+    for op in ops:
+        a = int(op.addr)
+        nl = next((x for x in labels if x > a), None)
+        nxt = f"L{nl}" if nl is not None else "Lend"
+        if a in labels:
+            body.append(f"L{a}: m |= VALID & (tg == {a}); if (!ANY(m)) goto {nxt};")
+        _emit_op(op, nxt, pp, prof, Kc, track, body)
+    o.extend("    " + line for line in body)
+    o.append("    Lend:")
+    for r in written:       # a run changed something: a register, counter, trace or send
+        o.append(f"    chg |= ANY(LD(R{r} + n * LB) != r{r}); ST(R{r} + n * LB, r{r});")
+    o.append("    ;")
+    o.append("  }")
+    o.append("  *snd_out = snd; *chg_out = chg;")
+    o.append("}")
+    o.append("")
+    return o
+
+
+FAULTS_MACRO = ("#define FAULTS(kind, addr, E) do { for (int l2 = 0; l2 < LB; l2++) "
+                "if (E[l2] && !F[LB + l2]) { F[l2] = step; F[LB + l2] = (kind); "
+                "F[2 * LB + l2] = KPOP; F[3 * LB + l2] = n; F[4 * LB + l2] = (addr); "
+                "*bad = 1; } } while (0)")
+
+
+# --------------------------------------------------------------------------- the block
+# kinds of rows in the transfer table: (X, A, N) int64, (X, A, N) bool, (X, A) int64,
+# and plastic weights / tags (A, post, pre) through the connection's synapse list
+X_NEURON, X_SENT, X_AGENT, X_SYN = 0, 1, 2, 3
+
+
+def _transfer_rows(pplans, cplans, S) -> list[tuple]:
+    """(kind, slot, x, offset, count, scatter_only, conn) per lane array to move."""
+    rows = []
+    for pp in pplans:
+        s = S[("pop", pp.k)]
+        rows += [(X_NEURON, s["regs"], r, off, pp.N, 0, 0) for r, off in pp.reg.items()]
+        rows += [(X_AGENT, s["ovf"], r, off, 1, 0, 0) for r, off in pp.ovf.items()]
+        if pp.local_traces:
+            rows += [(X_NEURON, s["traces"], t, off, pp.N, 0, 0) for t, off in enumerate(pp.tr)]
+        if pp.has_trace:
+            rows += [(X_AGENT, s["trace_clips"], t, off, 1, 0, 0) for t, off in enumerate(pp.trc)]
+        rows += [(X_NEURON, s["acc"], q, off, pp.N, 1, 0) for q, off in enumerate(pp.acc)]
+        rows += [(X_AGENT, s["acc_clips"], q, off, 1, 0, 0) for q, off in enumerate(pp.accc)]
+        for b in (0, 1):
+            rows += [(X_NEURON, s[f"out{b}"], q, off, pp.N, 0, 0) for q, off in enumerate(pp.out[b])]
+            rows += [(X_SENT, s[f"sent{b}"], q, off, pp.N, 0, 0) for q, off in enumerate(pp.sent[b])]
+    for cp in cplans:
+        if cp.plastic:
+            s = S[("conn", cp.c)]
+            rows += [(X_SYN, s[f], cp.Q * cp.Pn, off, len(cp.syn), 0, cp.c)
+                     for f, off in (("W", cp.W), ("T", cp.Tg))]
+            rows.append((X_AGENT, s["clips"], 0, cp.clips, 1, 0, 0))
+    return rows
+
+
+def _transfer(pplans, cplans, S) -> list[str]:
+    """The transfer table and one function that gathers (or scatters) a block with it."""
+    rows = _transfer_rows(pplans, cplans, S)
+    plastic = [cp for cp in cplans if cp.plastic]
+    o = ["static const int64_t XFER[][7] = {"
+         + ", ".join("{" + ", ".join(str(int(v)) for v in r) + "}" for r in rows) + "};",
+         "static const int32_t *SFLAT(int c) {", "  switch (c) {"]
+    o += [f"    case {cp.c}: return c{cp.c}_sflat;" for cp in plastic]
+    o += ["    default: return 0;", "  }", "}",
+          "static void transfer(void **P, i64 A, i64 a0, i64 nv, i64 *L, int gather) {",
+          f"  for (int r = 0; r < {len(rows)}; r++) {{",
+          "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], off = x[3], N = x[4];",
+          "    if (gather && x[5]) continue;",
+          "    if (kind == 0) { i64 *g = (i64 *)P[x[1]];",
+          "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(X * A + a0 + l) * N + n];",
+          "        if (gather) L[off + n * LB + l] = *v; else *v = L[off + n * LB + l]; } }",
+          "    else if (kind == 1) { uint8_t *g = (uint8_t *)P[x[1]];",
+          "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { uint8_t *v = &g[(X * A + a0 + l) * N + n];",
+          "        if (gather) L[off + n * LB + l] = *v; else *v = (uint8_t)(L[off + n * LB + l] != 0); } }",
+          "    else if (kind == 2) { i64 *g = (i64 *)P[x[1]];",
+          "      for (i64 l = 0; l < nv; l++) { i64 *v = &g[X * A + a0 + l]; if (gather) L[off + l] = *v; else *v = L[off + l]; } }",
+          "    else { i64 *g = (i64 *)P[x[1]]; const int32_t *sf = SFLAT((int)x[6]);",
+          "      for (i64 q = 0; q < N; q++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(a0 + l) * X + sf[q]];",
+          "        if (gather) L[off + q * LB + l] = *v; else *v = L[off + q * LB + l]; } }",
+          "  }", "}", ""]
+    return o
+
+
+def _deliver(cp: ConnPlan, S) -> list[str]:
+    cn, c = cp.cn, cp.c
+    pre, post = cp.pre, cp.post
+    pq, qq = int(cn.pre_port), int(cn.post_port)
+    if not (0 <= pq < pre.pout and 0 <= qq < post.pin):
+        raise CodegenError("connection port out of range")
+    npre = int(cn.mask.any(axis=0).sum())
+    o = [f"    if (sd[{pre.k}][par ^ 1]) {{ /* conn {c} */",
+         f"      const i64 *DS = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}), "
+         f"*DP = L + (par ? {pre.out[0][pq]} : {pre.out[1][pq]});",
+         f"      i64 *AC = L + {post.acc[qq]};"]
+    if not cp.plastic:
+        o.append(f"      const i64 *W = (const i64 *)P[{S[('conn', c)]['W']}];")
+    o.append(f"      for (int i2 = 0; i2 < {npre}; i2++) {{ const int i = c{c}_pre[i2]; "
+             f"const V dp = LD(DP + i * LB), nz = (LD(DS + i * LB) != 0) & (dp != 0);")
+    o.append("        if (!ANY(nz)) continue;")
+    o.append(f"        const V pay = nz ? dp : ZV;")
+    o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) {{ "
+             f"i64 *ac = AC + c{c}_post[s2] * LB;")
+    if cp.plastic:
+        o.append(f"          ST(ac, LD(ac) + LD(L + {cp.W} + c{c}_ls[s2] * LB) * pay); }}")
+    else:
+        o.append(f"          ST(ac, LD(ac) + W[c{c}_flat[s2]] * pay); }}")
+    o.append(f"        tch[{post.k}] = 1; }}")
+    o.append("    }")
+    return o
+
+
+def _bound_acc(pp: PopPlan, prof) -> list[str]:
+    plo, phi = prof.payload_range
+    if prof.accumulator == "saturate":
+        b = f"const V r = {_clip('v', plo, phi)};"
+    else:
+        b = (f"const V r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)}) + "
+             f"({_int(plo)});")
+    o = [f"    if (tch[{pp.k}]) {{"]
+    for q in range(pp.pin):
+        o.append(f"      {{ i64 *x = L + {pp.acc[q]}; V cl = LD(L + {pp.accc[q]}); "
+                 f"for (int n = 0; n < {pp.N}; n++) {{ const V v = LD(x + n * LB); {b} "
+                 f"cl -= r != v; ST(x + n * LB, r); }} ST(L + {pp.accc[q]}, cl); }}")
+    o.append(f"      ad[{pp.k}] = 1; }}")
+    return o
+
+
+def _learn(cp: ConnPlan, prof) -> list[str]:
+    cn, c = cp.cn, cp.c
+    lr = cn.learning
+    pre, post = cp.pre, cp.post
+    pq = int(cn.pre_port)
+    Q, Pn, T = cp.Q, cp.Pn, post.T
+    stoch = lr.rounding == "stochastic"
+    names, us, ys = rule_inputs(lr, prof)
+    o = [f"    {{ /* learning, conn {c} */",
+         f"      const i64 *XV = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}); (void)XV;",
+         f"      i64 *MX = L + {cp.mx}, *MY = L + {cp.my}; (void)MX; (void)MY;",
+         # x0 is all zero when the pre-synaptic population sent nothing last step; the
+         # memo of an all-zero x0 is the flag mz alone (no copy, no compare)
+         f"      const int xz = !sd[{pre.k}][par ^ 1]; (void)xz;"]
+    for y in ys:
+        o.append(f"      const i64 *YV{y} = L + {post.tr[y - 1]};")
+    upat = "0LL"
+    for u in us:
+        o.append(f"      const i64 u{u} = (step & {_int((1 << u) - 1)}) == 0;")
+        upat += f" | (u{u} << {us.index(u)})"
+    o.append(f"      const i64 upat = {upat};")
+    same = [f"mv{c}", f"mu{c} == upat"]
+    if "x0" in names:
+        same.append(f"(mz{c} ? xz : (!xz && memcmp(MX, XV, {Pn * LB * 8}) == 0))")
+    for y in ys:
+        same.append(f"memcmp(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8}) == 0")
+    o.append(f"      if (!g_skip || !({' && '.join(same)})) {{")
+    o.append(f"        int changed = 0; V CL{c} = LD(L + {cp.clips});")
+    full = "1" if stoch else f"!g_skip || !(mv{c} && mu{c} == upat)"
+    o.append(f"        const int full = {full};")
+    o.append(f"        uint8_t cx[{Pn}], ry[{Q}];")
+    o.append("        if (!full) {")
+    if "x0" in names:
+        o.append(f"          if (mz{c} && xz) memset(cx, 0, {Pn}); else if (mz{c}) "
+                 f"for (int i = 0; i < {Pn}; i++) cx[i] = ANY(LD(XV + i * LB) != 0); else "
+                 f"for (int i = 0; i < {Pn}; i++) cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB));")
+    else:
+        o.append(f"          memset(cx, 0, {Pn});")
+    o.append(f"          for (int j = 0; j < {Q}; j++) ry[j] = 0"
+             + "".join(f" || ANY(LD(MY + ({(y - 1) * Q} + j) * LB) != LD(YV{y} + j * LB))"
+                       for y in ys) + ";")
+    o.append("        }")
+    # one synapse (local index s, post j, pre i) over the lanes, as a macro
+    syn = [f"#define SYN{c}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
+           f"const int s = s__, j = j__, i = i__; (void)j; (void)i; \\",
+           f"  i64 *Tg = L + {cp.Tg} + s * LB, *Wg = L + {cp.W} + s * LB; V ch = ZV; \\",
+           f"  V t = LD(Tg), w = LD(Wg); const V x0 = LD(XV + i * LB); (void)x0; \\"]
+    for y in ys:
+        syn.append(f"  const V y{y} = LD(YV{y} + j * LB); \\")
+    ranges = {"t": prof.tag_range, "w": prof.weight_range}
+    for ri, rule in enumerate(lr.rules):
+        d = rule.denominator_bits
+        tot = rule_total(rule)
+        if stoch and d:
+            syn.append(f"    V rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = synapse_bits("
+                       f"(u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, (u64)i, "
+                       f"{d}); \\")
+            dl = f"(tot + rb{ri}) >> {d}"
+        elif d:
+            dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
+        else:
+            dl = "tot"
+        lo, hi = ranges[rule.target]
+        tv = rule.target
+        syn.append(f"    {{ const V tot = ZV + ({tot}); V nv = {tv} + ({dl}); "
+                   f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
+                   f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
+                   f"ch |= (c1 | c2) | (nv != {tv}); CL{c} -= c1 | c2; {tv} = nv; }} \\")
+    syn.append("  ST(Tg, t); ST(Wg, w); changed |= ANY(ch & VALID); } while (0)")
+    o.extend(syn)
+    o.append(f"        if (full) {{ for (int s2 = 0; s2 < {len(cp.syn)}; s2++) "
+             f"SYN{c}(s2, c{c}_sj[s2], c{c}_si[s2]); }}")
+    o.append(f"        else {{ int nc = 0, cols[{Pn}]; for (int i = 0; i < {Pn}; i++) "
+             f"if (cx[i]) cols[nc++] = i;")
+    o.append(f"          for (int j = 0; j < {Q}; j++) {{ if (ry[j]) {{ for (int s2 = c{c}_rp[j]; "
+             f"s2 < c{c}_rp[j + 1]; s2++) SYN{c}(s2, j, c{c}_si[s2]); }} else for (int k = 0; "
+             f"k < nc; k++) {{ const int i = cols[k], s2 = c{c}_lm[j * {Pn} + i]; "
+             f"if (s2 >= 0) SYN{c}(s2, j, i); }} }}")
+    o.append("        }")
+    o.append(f"#undef SYN{c}")
+    o.append(f"        ST(L + {cp.clips}, CL{c});")
+    if stoch:
+        o.append(f"        mv{c} = 0;")
+    else:
+        o.append(f"        if (changed) mv{c} = 0; else {{ mv{c} = 1; mu{c} = upat;")
+        if "x0" in names:
+            o.append(f"          if (xz) mz{c} = 1; else {{ mz{c} = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
+        for y in ys:
+            o.append(f"          memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
+        o.append("        }")
+    o.append("      }")
+    o.append("    }")
+    return o
+
+
+def _tables(cp: ConnPlan) -> list[str]:
+    c = cp.c
+    ptr, post, flat = _csr(cp.cn.mask, "pre")
+    o = [_carray("int32_t", f"c{c}_ptr", ptr), _carray("int32_t", f"c{c}_post", post),
+         _carray("int32_t", f"c{c}_flat", flat),
+         _carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1) if ptr[i + 1] > ptr[i]])]
+    if cp.plastic:
+        Pn = cp.Pn
+        o.append(_carray("int32_t", f"c{c}_ls", [cp.sidx[(f // Pn, f % Pn)] for f in flat]))
+        o.append(_carray("int32_t", f"c{c}_sj", [j for j, _ in cp.syn]))
+        o.append(_carray("int32_t", f"c{c}_si", [i for _, i in cp.syn]))
+        o.append(_carray("int32_t", f"c{c}_sflat", [j * Pn + i for j, i in cp.syn]))
+        rp = [0]
+        for j in range(cp.Q):
+            rp.append(rp[-1] + sum(1 for jj, _ in cp.syn if jj == j))
+        o.append(_carray("int32_t", f"c{c}_rp", rp))
+        o.append(_carray("int32_t", f"c{c}_lm", [cp.sidx.get((j, i), -1) for j in range(cp.Q)
+                                                 for i in range(Pn)]))
+    return o
+
+
+def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
+    NP = max(len(pplans), 1)
+    o = ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "
+         "int strict, i64 *faults) {",
+         f"  i64 *L = (i64 *)aligned_alloc(64, {buf.size * 8});",
+         f"  i64 SEED[LB], F[5 * LB]; V VALID;",
+         "  if (!L) return 2;",
+         f"  memset(L, 0, {buf.size * 8}); memset(F, 0, sizeof F);",
+         "  for (int l = 0; l < LB; l++) { VALID[l] = l < nv ? -1 : 0; "
+         f"SEED[l] = l < nv ? (i64)((const u64 *)P[{S['seeds']}])[a0 + l] : 0; }}",
+         f"  const uint8_t *hp = (const uint8_t *)P[{S['hp']}];",
+         f"  int sd[{NP}][2], ad[{NP}], idle[{NP}], tch[{NP}], bad = 0;",
+         f"  for (int k = 0; k < {NP}; k++) {{ sd[k][0] = sd[k][1] = 1; ad[k] = 0; "
+         f"idle[k] = 0; }}",
+         "  (void)SEED;"]
+    for cp in cplans:
+        if cp.plastic:
+            o.append(f"  int mv{cp.c} = 0, mz{cp.c} = 0; i64 mu{cp.c} = 0; (void)mz{cp.c};")
+    o.append("  transfer(P, A, a0, nv, L, 1);")
+    o.append("  for (i64 s = 0; s < nsteps && !bad; s++) {")
+    o.append("    const i64 step = step0 + s; (void)step;")
+    o.append("    par ^= 1;")
+    for pp in pplans:
+        k = pp.k
+        o.append(f"    if (sd[{k}][par]) {{ "
+                 + "".join(f"memset(L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]}), 0, "
+                           f"{pp.N * LB * 8}); " for q in range(pp.pout))
+                 + f"sd[{k}][par] = 0; }}")
+        o.append(f"    if (ad[{k}]) {{ "
+                 + "".join(f"memset(L + {pp.acc[q]}, 0, {pp.N * LB * 8}); " for q in range(pp.pin))
+                 + f"ad[{k}] = 0; }}")
+        o.append(f"    tch[{k}] = 0;")
+        s = S[("pop", k)]
+        o.append(f"    if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{s['pending']}];")
+        for q in range(pp.pin):
+            o.append(f"      for (int n = 0; n < {pp.N}; n++) for (int l = 0; l < nv; l++) {{ "
+                     f"i64 *pv = &pend[({q} * A + a0 + l) * {pp.N} + n]; if (*pv) {{ "
+                     f"L[{pp.acc[q]} + n * LB + l] += *pv; *pv = 0; tch[{k}] = 1; }} }}")
+        o.append("    }")
+    for inj in sorted(net.injects, key=lambda x: x.step):
+        pp = pplans[pindex[inj.pop]]
+        port = int(inj.port)
+        if not 0 <= port < pp.pin:
+            raise CodegenError("injection port out of range")
+        if inj.neurons is None:
+            ns = list(range(pp.N))
+        else:
+            ns = sorted({int(x) % pp.N if -pp.N <= int(x) < pp.N else -1 for x in inj.neurons})
+            if ns and ns[0] < 0:
+                raise CodegenError("injection neuron out of range")
+        o.append(f"    if (step == {_int(inj.step)}) {{ "
+                 + "".join(f"for (int l = 0; l < nv; l++) L[{pp.acc[port]} + {n} * LB + l] += "
+                           f"{_int(inj.value)}; " for n in ns)
+                 + f"tch[{pp.k}] = 1; }}")
+    for cp in cplans:
+        o.extend(_deliver(cp, S))
+    for pp in pplans:
+        o.extend(_bound_acc(pp, prof))
+    for pp in pplans:
+        k = pp.k
+        o.append(f"    if (!(g_skip && !tch[{k}] && idle[{k}])) {{")
+        o.append("      int snd = 0, chg = 0;")
+        o.append(f"      pop{k}(L, VALID, step, par, strict, F, &bad, &snd, &chg);")
+        o.append(f"      if (snd) sd[{k}][par] = 1;")
+        o.append(f"      idle[{k}] = g_skip && !tch[{k}] && !snd && !chg;")
+        o.append("      if (bad) break;")
+        o.append("    }")
+    o.append("    if (bad) break;")
+    for cp in cplans:
+        if cp.plastic:
+            o.extend(_learn(cp, prof))
+    o.append("  }")
+    o.append("  transfer(P, A, a0, nv, L, 0);")
+    o.append("  for (int l = 0; l < nv; l++) for (int x = 0; x < 5; x++) "
+             "faults[(a0 + l) * 5 + x] = F[x * LB + l];")
+    o.append("  free(L);")
+    o.append("  return bad;")
+    o.append("}")
+    return o
+
+
+RUNNER = r"""
+/* io: [0] step0, [1] parity, [2] strict, [3] threads, [4] agents, [5] nsteps, [6] skip;
+   faults: agents x 5 (step, kind, pop, neuron, addr), kind 0 = none */
+extern "C" int ucc_run(void **P, const i64 *io, i64 *faults) {
+  const i64 A = io[4], nsteps = io[5], nb = (A + LB - 1) / LB;
+  const int par = (int)io[1], strict = (int)io[2];
+  int nt = (int)io[3]; if (nt < 1) nt = 1;
+  int bad = 0;
+  g_skip = (int)io[6];
+#ifdef _OPENMP
+  #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (nt > 1 && nb > 1) reduction(|:bad)
+#endif
+  for (i64 b = 0; b < nb; b++) {
+    const i64 a0 = b * LB, nv = A - a0 < LB ? A - a0 : LB;
+    bad |= block(P, A, a0, nv, io[0], nsteps, par, strict, faults);
+  }
+  return bad;
+}
+extern "C" int ucc_abi(void) { return 1; }
+extern "C" int ucc_lanes(void) { return LB; }
+"""
+
+
+def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
+    """C source for ``net`` (agents in blocks of LB lanes) plus the pointer-table layout."""
+    prof = net.profile
+    if prof.state_bits > 32 or prof.payload_bits > 32:
+        raise CodegenError("state and payload widths above 32 bits are not supported")
+    if prof.shift_bits > 5:
+        raise CodegenError("shift immediates above 31 are not supported")
+    Kc = K(prof.state_bits, prof.imm_bits)
+    L = Layout()
+    S: dict = {}
+    for k in range(len(pops)):
+        S[("pop", k)] = {f: L.add("pop", k, f) for f in POP_SLOTS}
+    for c in range(len(conns)):
+        S[("conn", c)] = {f: L.add("conn", c, f) for f in CONN_SLOTS}
+    S["seeds"] = L.add("seeds")
+    S["hp"] = L.add("hp")
+    pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
+    plastic_post = {pindex[cs.conn.post] for cs in conns if cs.conn.plastic}
+    buf = Buf()
+    pplans = [PopPlan(k, ps, prof, buf, k in plastic_post) for k, ps in enumerate(pops)]
+    T = max(prof.traces, 1)
+    cplans = [ConnPlan(c, cs, buf, pplans[pindex[cs.conn.pre]], pplans[pindex[cs.conn.post]], T)
+              for c, cs in enumerate(conns)]
+    out = ["#define UCC_VECTOR 1",
+           HEADER.replace("#include <string.h>", "#include <string.h>\n#include <stdlib.h>"),
+           f"#define LB {LB}", VECTOR_HEADER, FAULTS_MACRO]
+    for cp in cplans:
+        out.extend(_tables(cp))
+    for pp in pplans:
+        out.append(f"#define KPOP {pp.k}")
+        out.extend(_pop_function(pp, prof, Kc))
+        out.append("#undef KPOP")
+    out.extend(_transfer(pplans, cplans, S))
+    out.extend(_block(net, pplans, cplans, pindex, prof, S, buf))
+    out.append(RUNNER)
+    return "\n".join(out) + "\n", L
