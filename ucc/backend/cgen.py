@@ -508,16 +508,22 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
     return "\n".join(o)
 
 
-def rule_total(rule) -> str:
+def rule_total(rule, binary=()) -> str:
     """C expression of a rule's exact sum of products, scaled by 2^D (D: the rule's
-    denominator bits).  Variable names come from the rule parser's whitelist."""
+    denominator bits).  Variable names come from the rule parser's whitelist.  Variables
+    in ``binary`` are known to be 0 or 1 (x0: a spike or none): a product with them
+    becomes a mask (``-x0 & rest``) instead of a multiplication."""
     d = rule.denominator_bits
     parts = []
     for term in rule.terms:
         coef = term.coef * (1 << d)
         if coef.denominator != 1:
             raise CodegenError("rule coefficient is not an integer after scaling")
-        parts.append("(" + " * ".join([_int(int(coef))] + list(term.vars)) + ")")
+        rest = [v for v in term.vars if v not in binary]
+        p = "(" + " * ".join([_int(int(coef))] + rest) + ")"
+        for v in sorted(set(term.vars) & set(binary)):
+            p = f"(-{v} & {p})"
+        parts.append(p)
     return " + ".join(parts) or "0LL"
 
 

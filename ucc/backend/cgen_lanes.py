@@ -32,7 +32,7 @@ from __future__ import annotations
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .cgen import (HEADER, TEMPLATES, CodegenError, K, Layout, _bound_policy, _carray, _csr,
-                   _int, rule_inputs, rule_total)
+                   _gate_prefix, _int, rule_inputs, rule_total)
 
 LB = 8                                    # agents per block (lanes): one 512-bit vector
 
@@ -51,6 +51,13 @@ static const V ZV = {0};
 #if defined(__AVX512F__) && LB == 8
 #include <immintrin.h>
 static inline int ANY(V m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
+#elif defined(__AVX512F__) && LB == 16
+#include <immintrin.h>
+static inline int ANY(V m) {
+  union { V v; __m512i h[2]; } u; u.v = m;
+  const __m512i x = _mm512_or_si512(u.h[0], u.h[1]);
+  return _mm512_test_epi64_mask(x, x) != 0;
+}
 #elif defined(__AVX2__) && LB == 8
 #include <immintrin.h>
 static inline int ANY(V m) {
@@ -212,6 +219,13 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
             o.append(f"  i64 *YB{t} = L + {pp.tr[t]}, *YC{t} = L + {pp.trc[t]}; (void)YB{t}; "
                      f"(void)YC{t};")
     o.append(f"  for (int n = 0; n < {N}; n++) {{")
+    g = _gate_prefix(ops, prof)
+    if g is not None:
+        # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
+        x, port = g
+        o.append(f"    if (!ANY(LD(ACC{port} + n * LB) & VALID)) {{ i64 *px = R{x} + n * LB; "
+                 f"const V old = LD(px), nw = VALID ? ZV : old; chg |= ANY(nw != old); "
+                 f"ST(px, nw); continue; }}")
     for r in pp.used:
         o.append(f"    V r{r} = LD(R{r} + n * LB);")
     for q in range(pp.pin):
@@ -375,27 +389,26 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
         o.append(f"      const i64 u{u} = (step & {_int((1 << u) - 1)}) == 0;")
         upat += f" | (u{u} << {us.index(u)})"
     o.append(f"      const i64 upat = {upat};")
-    same = [f"mv{c}", f"mu{c} == upat"]
-    if "x0" in names:
-        same.append(f"(mz{c} ? xz : (!xz && memcmp(MX, XV, {Pn * LB * 8}) == 0))")
-    for y in ys:
-        same.append(f"memcmp(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8}) == 0")
-    o.append(f"      if (!g_skip || !({' && '.join(same)})) {{")
-    o.append(f"        int changed = 0; V CL{c} = LD(L + {cp.clips});")
+    # Exact skipping: D[s] marks the synapses the last evaluation changed.  Every other
+    # synapse would change nothing again while its x0 column, its trace row and the uK
+    # pattern are as at that evaluation (MX, MY, mu), so a step evaluates the union of
+    # the dirty synapses, the columns whose x0 changed and the rows whose traces changed.
     full = "1" if stoch else f"!g_skip || !(mv{c} && mu{c} == upat)"
-    o.append(f"        const int full = {full};")
-    o.append(f"        uint8_t cx[{Pn}], ry[{Q}];")
-    o.append("        if (!full) {")
+    o.append(f"      const int full = {full};")
+    o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0;")
+    o.append("      if (!full) {")
     if "x0" in names:
-        o.append(f"          if (mz{c} && xz) memset(cx, 0, {Pn}); else if (mz{c}) "
-                 f"for (int i = 0; i < {Pn}; i++) cx[i] = ANY(LD(XV + i * LB) != 0); else "
-                 f"for (int i = 0; i < {Pn}; i++) cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB));")
+        o.append(f"        if (mz{c} && xz) memset(cx, 0, {Pn}); else if (mz{c}) "
+                 f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); else "
+                 f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB));")
     else:
-        o.append(f"          memset(cx, 0, {Pn});")
-    o.append(f"          for (int j = 0; j < {Q}; j++) ry[j] = 0"
+        o.append(f"        memset(cx, 0, {Pn});")
+    o.append(f"        for (int j = 0; j < {Q}; j++) anyy |= ry[j] = 0"
              + "".join(f" || ANY(LD(MY + ({(y - 1) * Q} + j) * LB) != LD(YV{y} + j * LB))"
                        for y in ys) + ";")
-    o.append("        }")
+    o.append("      }")
+    o.append(f"      if (full || nd{c} || anyx || anyy) {{")
+    o.append(f"        int nd = 0, chs = 0; V CL{c} = LD(L + {cp.clips});")
     # one synapse (local index s, post j, pre i) over the lanes, as a macro
     syn = [f"#define SYN{c}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
            f"const int s = s__, j = j__, i = i__; (void)j; (void)i; \\",
@@ -406,7 +419,7 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     ranges = {"t": prof.tag_range, "w": prof.weight_range}
     for ri, rule in enumerate(lr.rules):
         d = rule.denominator_bits
-        tot = rule_total(rule)
+        tot = rule_total(rule, binary=("x0",))
         if stoch and d:
             syn.append(f"    V rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = synapse_bits("
                        f"(u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, (u64)i, "
@@ -422,28 +435,21 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
                    f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
                    f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
                    f"ch |= (c1 | c2) | (nv != {tv}); CL{c} -= c1 | c2; {tv} = nv; }} \\")
-    syn.append("  ST(Tg, t); ST(Wg, w); changed |= ANY(ch & VALID); } while (0)")
+    syn.append("  ST(Tg, t); ST(Wg, w); chs = ANY(ch & VALID); } while (0)")
     o.extend(syn)
-    o.append(f"        if (full) {{ for (int s2 = 0; s2 < {len(cp.syn)}; s2++) "
-             f"SYN{c}(s2, c{c}_sj[s2], c{c}_si[s2]); }}")
-    o.append(f"        else {{ int nc = 0, cols[{Pn}]; for (int i = 0; i < {Pn}; i++) "
-             f"if (cx[i]) cols[nc++] = i;")
-    o.append(f"          for (int j = 0; j < {Q}; j++) {{ if (ry[j]) {{ for (int s2 = c{c}_rp[j]; "
-             f"s2 < c{c}_rp[j + 1]; s2++) SYN{c}(s2, j, c{c}_si[s2]); }} else for (int k = 0; "
-             f"k < nc; k++) {{ const int i = cols[k], s2 = c{c}_lm[j * {Pn} + i]; "
-             f"if (s2 >= 0) SYN{c}(s2, j, i); }} }}")
-    o.append("        }")
+    o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{ const int j = c{c}_sj[s2], "
+             f"i = c{c}_si[s2]; if (full || D{c}[s2] || cx[i] || ry[j]) {{ SYN{c}(s2, j, i); "
+             f"D{c}[s2] = (uint8_t)chs; nd += chs; }} }}")
     o.append(f"#undef SYN{c}")
-    o.append(f"        ST(L + {cp.clips}, CL{c});")
+    o.append(f"        ST(L + {cp.clips}, CL{c}); nd{c} = nd;")
     if stoch:
         o.append(f"        mv{c} = 0;")
     else:
-        o.append(f"        if (changed) mv{c} = 0; else {{ mv{c} = 1; mu{c} = upat;")
+        o.append(f"        mv{c} = 1; mu{c} = upat;")
         if "x0" in names:
-            o.append(f"          if (xz) mz{c} = 1; else {{ mz{c} = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
+            o.append(f"        if (xz) mz{c} = 1; else {{ mz{c} = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
         for y in ys:
-            o.append(f"          memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
-        o.append("        }")
+            o.append(f"        memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
     o.append("      }")
     o.append("    }")
     return o
@@ -461,12 +467,6 @@ def _tables(cp: ConnPlan) -> list[str]:
         o.append(_carray("int32_t", f"c{c}_sj", [j for j, _ in cp.syn]))
         o.append(_carray("int32_t", f"c{c}_si", [i for _, i in cp.syn]))
         o.append(_carray("int32_t", f"c{c}_sflat", [j * Pn + i for j, i in cp.syn]))
-        rp = [0]
-        for j in range(cp.Q):
-            rp.append(rp[-1] + sum(1 for jj, _ in cp.syn if jj == j))
-        o.append(_carray("int32_t", f"c{c}_rp", rp))
-        o.append(_carray("int32_t", f"c{c}_lm", [cp.sidx.get((j, i), -1) for j in range(cp.Q)
-                                                 for i in range(Pn)]))
     return o
 
 
@@ -487,7 +487,8 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
          "  (void)SEED;"]
     for cp in cplans:
         if cp.plastic:
-            o.append(f"  int mv{cp.c} = 0, mz{cp.c} = 0; i64 mu{cp.c} = 0; (void)mz{cp.c};")
+            o.append(f"  int mv{cp.c} = 0, mz{cp.c} = 0, nd{cp.c} = 0; i64 mu{cp.c} = 0; "
+                     f"(void)mz{cp.c}; uint8_t D{cp.c}[{max(len(cp.syn), 1)}] = {{0}};")
     o.append("  transfer(P, A, a0, nv, L, 1);")
     o.append("  for (i64 s = 0; s < nsteps && !bad; s++) {")
     o.append("    const i64 step = step0 + s; (void)step;")
