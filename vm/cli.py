@@ -60,11 +60,13 @@ def _guard(fn):
               help="Seed S; agent k gets S+k (default: 'seed' in the file, else 0).")
 @click.option("--agents", type=click.IntRange(1), default=None,
               help="Independent agents run side by side (default: 'agents' in the file).")
-@click.option("--engine", type=click.Choice(["reference", "batched", "compiled"]),
-              default=None,
-              help="reference: the plain oracle (default with --trace); batched: all "
-                   "agents on numpy arrays; compiled: the network as C (the default where "
-                   "a C compiler is available, else batched).")
+@click.option("--engine", type=click.Choice(["auto", "reference", "batched", "compiled",
+                                            "lanes"]),
+              default="auto", show_default=True,
+              help="auto: the fastest that works (lanes from 16 agents, else compiled, "
+                   "else batched; reference with --trace); reference: the plain oracle; "
+                   "batched: all agents on numpy arrays; compiled: the network as C, one "
+                   "agent at a time; lanes: the network as C++, 8 agents per SIMD vector.")
 @click.option("--probe", "probes", multiple=True, metavar="POP.REG",
               help="Record a register or port every step (repeatable).")
 @click.option("--trace", is_flag=True, help="Print every instruction, register write and "
@@ -95,11 +97,9 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
 
     if steps is not None and updates is not None:
         raise click.UsageError("give --steps or --updates, not both")
-    if trace and engine in ("batched", "compiled"):
+    if trace and engine not in ("auto", "reference"):
         raise click.UsageError("--trace prints the reference interpreter's execution; "
                                "use --engine reference")
-    if engine is None:
-        engine = "reference" if trace else _fastest_engine()
     network = load_network(net, load_profile(chip) if chip else None)
     if updates is not None:
         if network.gating is None:
@@ -116,7 +116,8 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
     except KeyError as e:
         raise _user(f"--probe: {e.args[0]}") from None
     except RuntimeError as e:                  # vm.compiled.CompilerUnavailable
-        raise _user(f"--engine compiled: {e}") from None
+        raise _user(f"--engine {engine}: {e}") from None
+    engine = sim.engine.name
     if policy is not None:
         from ucc.qlearn import load_policy
         load_policy(sim, network, policy)
@@ -164,17 +165,6 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
             click.echo(line)
     for hook in AFTER_RUN:
         hook(sim, network, {"out": out_dir}, click.echo)
-
-
-def _fastest_engine() -> str:
-    """The compiled engine where a C compiler is available, else the batched one (all
-    three engines agree bit for bit: docs/engines.md)."""
-    from .compiled import CompilerUnavailable, compiler
-    try:
-        compiler()
-        return "compiled"
-    except CompilerUnavailable:
-        return "batched"
 
 
 def _user(msg: str):

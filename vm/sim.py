@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .batched import BatchedEngine
-from .compiled import CompiledEngine
+from .compiled import CompiledEngine, CompilerUnavailable
 from .lanes import LanesEngine
 from .program import resolve_register
 from .reference import ReferenceEngine
@@ -25,6 +25,15 @@ ENGINES = {"reference": ReferenceEngine, "batched": BatchedEngine,
 
 
 MAX_STATE_BYTES = 8 << 30
+LANES_MIN_AGENTS = 16        # from here on, agents in SIMD lanes beat one agent at a time
+
+
+def auto_engines(agents: int, trace=None) -> list[str]:
+    """The engines ``engine="auto"`` tries, fastest first (docs/engines.md: all agree bit
+    for bit): lanes for many agents, compiled, then batched where no compiler works."""
+    if trace is not None:
+        return ["reference"]
+    return (["lanes"] if agents >= LANES_MIN_AGENTS else []) + ["compiled", "batched"]
 
 
 def state_bytes(net: Network, agents: int) -> int:
@@ -53,10 +62,17 @@ class Simulation:
                                  f"{MAX_STATE_BYTES / 2**30:.0f} GiB); use fewer agents")
         self.seed = seed if seed is not None else net.seed
         self.state = State(net, self.agents, self.seed)
-        if engine not in ENGINES:
-            raise ValueError(f"unknown engine '{engine}' (reference, batched, compiled or lanes)")
-        kw = {"skip_idle": skip_idle} if engine != "reference" else {}
-        self.engine = ENGINES[engine](self.state, strict=strict, trace=trace, **kw)
+        if engine != "auto" and engine not in ENGINES:
+            raise ValueError(f"unknown engine '{engine}' (auto, reference, batched, compiled "
+                             f"or lanes)")
+        for name in auto_engines(self.agents, trace) if engine == "auto" else [engine]:
+            kw = {"skip_idle": skip_idle} if name != "reference" else {}
+            try:
+                self.engine = ENGINES[name](self.state, strict=strict, trace=trace, **kw)
+                break
+            except CompilerUnavailable:
+                if engine != "auto":
+                    raise
         self.probes: list[Probe] = list(net.probes)
         for key in probes or []:
             if all(p.key != key for p in self.probes):

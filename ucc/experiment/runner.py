@@ -297,9 +297,9 @@ def _train_vm(task: Task):
     from vm.sim import Simulation
     from ucc.qlearn import export_policies
     net = load_network(task.network)
-    sim = Simulation(net, agents=len(task.seeds), seed=task.seeds[0], engine="compiled")
+    sim = Simulation(net, agents=len(task.seeds), seed=task.seeds[0], engine="auto")
     sim.run(task.budget * net.gating.period)
-    meta = {"platform": "vm", "network": task.network, "engine": "compiled",
+    meta = {"platform": "vm", "network": task.network, "engine": sim.engine.name,
             "turns_requested": task.budget, "budget": task.budget}
     return export_policies(sim, net, meta)
 
