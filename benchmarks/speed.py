@@ -78,7 +78,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--full", action="store_true", help="also run the full reproduction")
     ap.add_argument("--agents", type=int, default=10000)
-    ap.add_argument("--updates", type=int, default=100, help="updates for the batched run")
+    ap.add_argument("--updates", type=int, default=300, help="updates for the batched run")
     args = ap.parse_args()
     net = str(ROOT / "programs" / "qlearn.yaml")
     print(f"machine: {os.cpu_count()} cores; load {os.getloadavg()[0]:.2f}")
