@@ -148,6 +148,38 @@ def _clip(v: str, lo: int, hi: int) -> str:
     return f"{v} < {_int(lo)} ? {_int(lo)} : {v} > {_int(hi)} ? {_int(hi)} : {v}"
 
 
+def written_before_read(ops) -> set[int]:
+    """Registers that every path writes before it reads them (temporaries): their value
+    at the start of a run cannot influence it.  Forward-only code, so one pass in
+    address order computes the registers definitely written at each instruction."""
+    n = len(ops)
+    into: list[frozenset | None] = [None] * (n + 1)
+    into[0] = frozenset()
+    read_first: set[int] = set()
+    written: set[int] = set()
+    for pc, op in enumerate(ops):
+        have = into[pc]
+        if have is None:                       # unreachable
+            continue
+        for f in ("ra", "rb"):
+            if f in op.ins.operands and getattr(op, f) not in have:
+                read_first.add(getattr(op, f))
+        out = have
+        if op.klass in (ALU, READ):
+            out = have | {op.rd}
+            written.add(op.rd)
+        succ = []
+        if op.klass in (BRANCH, JUMP):
+            succ.append(min(int(op.target), n))
+        if op.klass not in (JUMP, END):
+            succ.append(pc + 1)
+        if op.klass == END:
+            succ.append(n)
+        for t in succ:
+            into[t] = out if into[t] is None else into[t] & out
+    return written - read_first
+
+
 def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) -> None:
     """One instruction on all lanes: V values, m the active lanes (-1 / 0)."""
     kind, tpl = TEMPLATES.get(op.ins.mnemonic, (None, None))
@@ -249,8 +281,15 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
         _emit_op(op, nxt, pp, prof, Kc, track, body)
     o.extend("    " + line for line in body)
     o.append("    Lend:")
-    for r in written:       # a run changed something: a register, counter, trace or send
-        o.append(f"    chg |= ANY(LD(R{r} + n * LB) != r{r}); ST(R{r} + n * LB, r{r});")
+    # a run changed something: a state register, counter, trace or send.  Temporaries
+    # (written before read on every path) do not count: a second run without input from
+    # the same state registers computes the same temporaries (docs/engines.md).
+    temps = written_before_read(ops)
+    for r in written:
+        if r in temps:
+            o.append(f"    ST(R{r} + n * LB, r{r});")
+        else:
+            o.append(f"    chg |= ANY(LD(R{r} + n * LB) != r{r}); ST(R{r} + n * LB, r{r});")
     o.append("    ;")
     o.append("  }")
     o.append("  *snd_out = snd; *chg_out = chg;")
