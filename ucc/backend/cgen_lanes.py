@@ -134,6 +134,7 @@ class ConnPlan:
             self.clips = buf.take(1)
             self.mx = buf.take(self.Pn)            # memo: x0 as at the last quiet evaluation
             self.my = buf.take(T * self.Q)         # memo: traces as then
+            self.D = buf.take(-(-len(self.syn) // (8 * LB)) or 1)   # changed, per synapse
 
 
 # --------------------------------------------------------------------------- programs
@@ -432,12 +433,12 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     # synapse would change nothing again while its x0 column, its trace row and the uK
     # pattern are as at that evaluation (MX, MY, mu), so a step evaluates the union of
     # the dirty synapses, the columns whose x0 changed and the rows whose traces changed.
-    full = "1" if stoch else f"!g_skip || !(mv{c} && mu{c} == upat)"
+    full = "1" if stoch else f"!g_skip || !(b->mv[{c}] && b->mu[{c}] == upat)"
     o.append(f"      const int full = {full};")
     o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0;")
     o.append("      if (!full) {")
     if "x0" in names:
-        o.append(f"        if (mz{c} && xz) memset(cx, 0, {Pn}); else if (mz{c}) "
+        o.append(f"        if (b->mz[{c}] && xz) memset(cx, 0, {Pn}); else if (b->mz[{c}]) "
                  f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); else "
                  f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB));")
     else:
@@ -446,7 +447,8 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
              + "".join(f" || ANY(LD(MY + ({(y - 1) * Q} + j) * LB) != LD(YV{y} + j * LB))"
                        for y in ys) + ";")
     o.append("      }")
-    o.append(f"      if (full || nd{c} || anyx || anyy) {{")
+    o.append(f"      if (full || b->nd[{c}] || anyx || anyy) {{")
+    o.append(f"        uint8_t *D = (uint8_t *)(L + {cp.D});")
     o.append(f"        int nd = 0, chs = 0; V CL{c} = LD(L + {cp.clips});")
     # one synapse (local index s, post j, pre i) over the lanes, as a macro
     syn = [f"#define SYN{c}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
@@ -477,16 +479,16 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     syn.append("  ST(Tg, t); ST(Wg, w); chs = ANY(ch & VALID); } while (0)")
     o.extend(syn)
     o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{ const int j = c{c}_sj[s2], "
-             f"i = c{c}_si[s2]; if (full || D{c}[s2] || cx[i] || ry[j]) {{ SYN{c}(s2, j, i); "
-             f"D{c}[s2] = (uint8_t)chs; nd += chs; }} }}")
+             f"i = c{c}_si[s2]; if (full || D[s2] || cx[i] || ry[j]) {{ SYN{c}(s2, j, i); "
+             f"D[s2] = (uint8_t)chs; nd += chs; }} }}")
     o.append(f"#undef SYN{c}")
-    o.append(f"        ST(L + {cp.clips}, CL{c}); nd{c} = nd;")
+    o.append(f"        ST(L + {cp.clips}, CL{c}); b->nd[{c}] = nd;")
     if stoch:
-        o.append(f"        mv{c} = 0;")
+        o.append(f"        b->mv[{c}] = 0;")
     else:
-        o.append(f"        mv{c} = 1; mu{c} = upat;")
+        o.append(f"        b->mv[{c}] = 1; b->mu[{c}] = upat;")
         if "x0" in names:
-            o.append(f"        if (xz) mz{c} = 1; else {{ mz{c} = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
+            o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
         for y in ys:
             o.append(f"        memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
     o.append("      }")
@@ -509,46 +511,59 @@ def _tables(cp: ConnPlan) -> list[str]:
     return o
 
 
-def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
-    NP = max(len(pplans), 1)
-    o = ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "
-         "int strict, i64 *faults) {",
-         f"  i64 *L = (i64 *)aligned_alloc(64, {buf.size * 8});",
-         f"  i64 SEED[LB], F[5 * LB]; V VALID;",
-         "  if (!L) return 2;",
-         f"  memset(L, 0, {buf.size * 8}); memset(F, 0, sizeof F);",
-         "  for (int l = 0; l < LB; l++) { VALID[l] = l < nv ? -1 : 0; "
-         f"SEED[l] = l < nv ? (i64)((const u64 *)P[{S['seeds']}])[a0 + l] : 0; }}",
-         f"  const uint8_t *hp = (const uint8_t *)P[{S['hp']}];",
-         f"  int sd[{NP}][2], ad[{NP}], idle[{NP}], tch[{NP}], bad = 0;",
-         f"  for (int k = 0; k < {NP}; k++) {{ sd[k][0] = sd[k][1] = 1; ad[k] = 0; "
-         f"idle[k] = 0; }}",
-         "  (void)SEED;"]
-    for cp in cplans:
-        if cp.plastic:
-            o.append(f"  int mv{cp.c} = 0, mz{cp.c} = 0, nd{cp.c} = 0; i64 mu{cp.c} = 0; "
-                     f"(void)mz{cp.c}; uint8_t D{cp.c}[{max(len(cp.syn), 1)}] = {{0}};")
-    o.append("  transfer(P, A, a0, nv, L, 1);")
-    o.append("  for (i64 s = 0; s < nsteps && !bad; s++) {")
-    o.append("    const i64 step = step0 + s; (void)step;")
-    o.append("    par ^= 1;")
+def _block_struct(pplans, cplans) -> list[str]:
+    NP, NC = max(len(pplans), 1), max(len(cplans), 1)
+    return [
+        "typedef struct {",
+        "  void **P; i64 *L; i64 A, a0, nv, s, step; int par, strict, bad;",
+        "  V VALID; i64 SEED[LB], F[5 * LB]; const uint8_t *hp;",
+        f"  int sd[{NP}][2], ad[{NP}], idle[{NP}], tch[{NP}];",
+        f"  int mv[{NC}], mz[{NC}], nd[{NC}]; i64 mu[{NC}];",
+        "} blk_t;",
+        # each stage of a step is a function of its own (small functions keep the C++
+        # compiler's time linear in the network's size); BLK names the block's state
+        "#define STAGE static __attribute__((noinline)) void",
+        "#define BLK void **P = b->P; i64 *L = b->L; const i64 A = b->A, a0 = b->a0, "
+        "nv = b->nv, s = b->s, step = b->step; const int par = b->par; const V VALID = "
+        "b->VALID; const i64 *SEED = b->SEED; const uint8_t *hp = b->hp; int (*sd)[2] = "
+        "b->sd; int *ad = b->ad, *tch = b->tch; (void)P; (void)L; (void)A; (void)a0; "
+        "(void)nv; (void)s; (void)step; (void)par; (void)VALID; (void)SEED; (void)hp; "
+        "(void)sd; (void)ad; (void)tch;",
+        ""]
+
+
+def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
+    o: list[str] = []
     for pp in pplans:
         k = pp.k
-        o.append(f"    if (sd[{k}][par]) {{ "
+        o.append(f"STAGE begin{k}(blk_t *b) {{ BLK")
+        o.append(f"  if (sd[{k}][par]) {{ "
                  + "".join(f"memset(L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]}), 0, "
                            f"{pp.N * LB * 8}); " for q in range(pp.pout))
                  + f"sd[{k}][par] = 0; }}")
-        o.append(f"    if (ad[{k}]) {{ "
+        o.append(f"  if (ad[{k}]) {{ "
                  + "".join(f"memset(L + {pp.acc[q]}, 0, {pp.N * LB * 8}); " for q in range(pp.pin))
                  + f"ad[{k}] = 0; }}")
-        o.append(f"    tch[{k}] = 0;")
-        s = S[("pop", k)]
-        o.append(f"    if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{s['pending']}];")
+        o.append(f"  tch[{k}] = 0;")
+        sl = S[("pop", k)]
+        o.append(f"  if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{sl['pending']}];")
         for q in range(pp.pin):
-            o.append(f"      for (int n = 0; n < {pp.N}; n++) for (int l = 0; l < nv; l++) {{ "
+            o.append(f"    for (int n = 0; n < {pp.N}; n++) for (int l = 0; l < nv; l++) {{ "
                      f"i64 *pv = &pend[({q} * A + a0 + l) * {pp.N} + n]; if (*pv) {{ "
                      f"L[{pp.acc[q]} + n * LB + l] += *pv; *pv = 0; tch[{k}] = 1; }} }}")
-        o.append("    }")
+        o.append("  }")
+        o.append("}")
+        o.append(f"STAGE bound{k}(blk_t *b) {{ BLK")
+        o.extend(_bound_acc(pp, prof))
+        o.append("}")
+        o.append(f"STAGE run{k}(blk_t *b) {{ BLK")
+        o.append(f"  if (g_skip && !tch[{k}] && b->idle[{k}]) return;")
+        o.append("  int snd = 0, chg = 0;")
+        o.append(f"  pop{k}(L, VALID, step, par, b->strict, b->F, &b->bad, &snd, &chg);")
+        o.append(f"  if (snd) sd[{k}][par] = 1;")
+        o.append(f"  b->idle[{k}] = g_skip && !tch[{k}] && !snd && !chg;")
+        o.append("}")
+    o.append("STAGE injections(blk_t *b) { BLK")
     for inj in sorted(net.injects, key=lambda x: x.step):
         pp = pplans[pindex[inj.pop]]
         port = int(inj.port)
@@ -560,34 +575,54 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
             ns = sorted({int(x) % pp.N if -pp.N <= int(x) < pp.N else -1 for x in inj.neurons})
             if ns and ns[0] < 0:
                 raise CodegenError("injection neuron out of range")
-        o.append(f"    if (step == {_int(inj.step)}) {{ "
+        o.append(f"  if (step == {_int(inj.step)}) {{ "
                  + "".join(f"for (int l = 0; l < nv; l++) L[{pp.acc[port]} + {n} * LB + l] += "
                            f"{_int(inj.value)}; " for n in ns)
                  + f"tch[{pp.k}] = 1; }}")
-    for cp in cplans:
-        o.extend(_deliver(cp, S))
-    for pp in pplans:
-        o.extend(_bound_acc(pp, prof))
-    for pp in pplans:
-        k = pp.k
-        o.append(f"    if (!(g_skip && !tch[{k}] && idle[{k}])) {{")
-        o.append("      int snd = 0, chg = 0;")
-        o.append(f"      pop{k}(L, VALID, step, par, strict, F, &bad, &snd, &chg);")
-        o.append(f"      if (snd) sd[{k}][par] = 1;")
-        o.append(f"      idle[{k}] = g_skip && !tch[{k}] && !snd && !chg;")
-        o.append("      if (bad) break;")
-        o.append("    }")
-    o.append("    if (bad) break;")
-    for cp in cplans:
-        if cp.plastic:
-            o.extend(_learn(cp, prof))
-    o.append("  }")
-    o.append("  transfer(P, A, a0, nv, L, 0);")
-    o.append("  for (int l = 0; l < nv; l++) for (int x = 0; x < 5; x++) "
-             "faults[(a0 + l) * 5 + x] = F[x * LB + l];")
-    o.append("  free(L);")
-    o.append("  return bad;")
     o.append("}")
+    for cp in cplans:
+        o.append(f"STAGE deliver{cp.c}(blk_t *b) {{ BLK")
+        o.extend(_deliver(cp, S))
+        o.append("}")
+        if cp.plastic:
+            o.append(f"STAGE learn{cp.c}(blk_t *b) {{ BLK")
+            o.extend(_learn(cp, prof))
+            o.append("}")
+    return o
+
+
+def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
+    o = _block_struct(pplans, cplans) + _stages(net, pplans, cplans, pindex, prof, S)
+    o += ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "
+          "int strict, i64 *faults) {",
+          "  blk_t *b = (blk_t *)aligned_alloc(64, (sizeof(blk_t) + 63) / 64 * 64);",
+          f"  i64 *L = (i64 *)aligned_alloc(64, {buf.size * 8});",
+          "  if (!L || !b) { free(L); free(b); return 2; }",
+          f"  memset(L, 0, {buf.size * 8}); memset(b, 0, sizeof *b);",
+          "  b->P = P; b->L = L; b->A = A; b->a0 = a0; b->nv = nv; b->strict = strict;",
+          f"  b->hp = (const uint8_t *)P[{S['hp']}];",
+          "  for (int l = 0; l < LB; l++) { b->VALID[l] = l < nv ? -1 : 0; "
+          f"b->SEED[l] = l < nv ? (i64)((const u64 *)P[{S['seeds']}])[a0 + l] : 0; }}",
+          f"  for (int k = 0; k < {max(len(pplans), 1)}; k++) b->sd[k][0] = b->sd[k][1] = 1;",
+          "  transfer(P, A, a0, nv, L, 1);",
+          "  for (i64 s = 0; s < nsteps && !b->bad; s++) {",
+          "    b->s = s; b->step = step0 + s; par ^= 1; b->par = par;"]
+    o += [f"    begin{pp.k}(b);" for pp in pplans]
+    if net.injects:
+        o.append("    injections(b);")
+    o += [f"    deliver{cp.c}(b);" for cp in cplans]
+    o += [f"    bound{pp.k}(b);" for pp in pplans]
+    o += [f"    run{pp.k}(b); if (b->bad) break;" for pp in pplans]
+    o.append("    if (b->bad) break;")
+    o += [f"    learn{cp.c}(b);" for cp in cplans if cp.plastic]
+    o += ["  }",
+          "  transfer(P, A, a0, nv, L, 0);",
+          "  for (int l = 0; l < nv; l++) for (int x = 0; x < 5; x++) "
+          "faults[(a0 + l) * 5 + x] = b->F[x * LB + l];",
+          "  const int bad = b->bad;",
+          "  free(L); free(b);",
+          "  return bad;",
+          "}"]
     return o
 
 
