@@ -1,4 +1,4 @@
-"""The lanes engine's temporaries analysis (cgen_lanes.written_before_read): registers
+"""The lanes engine's temporaries analysis (cgen.written_before_read): registers
 every path writes before reading them.  Idle skipping relies on it, so it is checked on
 hand-made programs and, by brute force over every path, on random ones."""
 from __future__ import annotations
@@ -11,7 +11,7 @@ from hypothesis import given, settings
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
-from ucc.backend.cgen_lanes import written_before_read  # noqa: E402
+from ucc.backend.cgen import written_before_read  # noqa: E402
 from ucc.isa.table import ALU, BRANCH, END, JUMP, READ  # noqa: E402
 from vmbuild import obj, program  # noqa: E402
 

@@ -229,6 +229,38 @@ def _emit_op(op, k: int, nops: int, prof, Kc: K, track: bool, out: list[str]) ->
         out.append("  ;")
 
 
+def written_before_read(ops) -> set[int]:
+    """Registers that every path writes before it reads them (temporaries): their value
+    at the start of a run cannot influence it.  Forward-only code, so one pass in
+    address order computes the registers definitely written at each instruction."""
+    n = len(ops)
+    into: list[frozenset | None] = [None] * (n + 1)
+    into[0] = frozenset()
+    read_first: set[int] = set()
+    written: set[int] = set()
+    for pc, op in enumerate(ops):
+        have = into[pc]
+        if have is None:                       # unreachable
+            continue
+        for f in ("ra", "rb"):
+            if f in op.ins.operands and getattr(op, f) not in have:
+                read_first.add(getattr(op, f))
+        out = have
+        if op.klass in (ALU, READ):
+            out = have | {op.rd}
+            written.add(op.rd)
+        succ = []
+        if op.klass in (BRANCH, JUMP):
+            succ.append(min(int(op.target), n))
+        if op.klass not in (JUMP, END):
+            succ.append(pc + 1)
+        if op.klass == END:
+            succ.append(n)
+        for t in succ:
+            into[t] = out if into[t] is None else into[t] & out
+    return written - read_first
+
+
 def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
     prog = ps.prog
     N = int(ps.pop.size)
@@ -259,8 +291,9 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
     if g is not None:
         # 'rdin rX, gate; bz rX, <end>': with a zero gate the lane only sets rX = 0
         x, port = g
+        mark = "" if x in written_before_read(ops) else " chg = 1;"
         out.append(f"    if (acc[{port} * AN + lane] == 0) {{ if (regs[{x} * AN + lane] != 0) "
-                   f"{{ regs[{x} * AN + lane] = 0; chg = 1; }} continue; }}")
+                   f"{{ regs[{x} * AN + lane] = 0;{mark} }} continue; }}")
     for r in used:
         out.append(f"    i64 r{r} = regs[{r} * AN + lane];")
     body: list[str] = []
@@ -268,9 +301,13 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
         _emit_op(op, k, len(ops), prof, Kc, track, body)
     out.extend("    " + line for line in body)
     out.append("    Lend:")
+    temps = written_before_read(ops)        # they cannot keep a population awake
     for r in written:
-        out.append(f"    if (r{r} != regs[{r} * AN + lane]) {{ regs[{r} * AN + lane] = r{r}; "
-                   f"chg = 1; }}")
+        if r in temps:
+            out.append(f"    regs[{r} * AN + lane] = r{r};")
+        else:
+            out.append(f"    if (r{r} != regs[{r} * AN + lane]) {{ regs[{r} * AN + lane] = r{r}; "
+                       f"chg = 1; }}")
     for r in used:
         if r not in written:
             out.append(f"    (void)r{r};")

@@ -32,7 +32,7 @@ from __future__ import annotations
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .cgen import (HEADER, TEMPLATES, CodegenError, K, Layout, _bound_policy, _carray, _csr,
-                   _gate_prefix, _int, rule_inputs, rule_total)
+                   _gate_prefix, _int, rule_inputs, rule_total, written_before_read)
 
 LB = 8                                    # agents per block (lanes): one 512-bit vector
 
@@ -149,38 +149,6 @@ def _clip(v: str, lo: int, hi: int) -> str:
     return f"{v} < {_int(lo)} ? {_int(lo)} : {v} > {_int(hi)} ? {_int(hi)} : {v}"
 
 
-def written_before_read(ops) -> set[int]:
-    """Registers that every path writes before it reads them (temporaries): their value
-    at the start of a run cannot influence it.  Forward-only code, so one pass in
-    address order computes the registers definitely written at each instruction."""
-    n = len(ops)
-    into: list[frozenset | None] = [None] * (n + 1)
-    into[0] = frozenset()
-    read_first: set[int] = set()
-    written: set[int] = set()
-    for pc, op in enumerate(ops):
-        have = into[pc]
-        if have is None:                       # unreachable
-            continue
-        for f in ("ra", "rb"):
-            if f in op.ins.operands and getattr(op, f) not in have:
-                read_first.add(getattr(op, f))
-        out = have
-        if op.klass in (ALU, READ):
-            out = have | {op.rd}
-            written.add(op.rd)
-        succ = []
-        if op.klass in (BRANCH, JUMP):
-            succ.append(min(int(op.target), n))
-        if op.klass not in (JUMP, END):
-            succ.append(pc + 1)
-        if op.klass == END:
-            succ.append(n)
-        for t in succ:
-            into[t] = out if into[t] is None else into[t] & out
-    return written - read_first
-
-
 def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) -> None:
     """One instruction on all lanes: V values, m the active lanes (-1 / 0)."""
     kind, tpl = TEMPLATES.get(op.ins.mnemonic, (None, None))
@@ -256,9 +224,9 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     if g is not None:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
         x, port = g
+        mark = "" if x in written_before_read(ops) else " chg |= ANY(nw != old);"
         o.append(f"    if (!ANY(LD(ACC{port} + n * LB) & VALID)) {{ i64 *px = R{x} + n * LB; "
-                 f"const V old = LD(px), nw = VALID ? ZV : old; chg |= ANY(nw != old); "
-                 f"ST(px, nw); continue; }}")
+                 f"const V old = LD(px), nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
     for r in pp.used:
         o.append(f"    V r{r} = LD(R{r} + n * LB);")
     for q in range(pp.pin):
