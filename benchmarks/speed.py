@@ -7,7 +7,9 @@ What a user compares ucc with is a plain tabular Q-learner in Python against
 gymnasium's CartPole, written the usual way; this file carries its own copy
 (:func:`plain_learner`) and measures it first, on the same machine, in the same run.
 Every ucc figure is a whole command (start-up included), timed from outside.
-Not a timed test: the machine is shared and noisy, so read the ratios.
+Not a timed test: the machine is shared and noisy, so read the ratios.  Each figure,
+the plain learner's included, is the best of ``--repeat`` runs (default 3), the same
+treatment for both sides.
 """
 from __future__ import annotations
 
@@ -79,16 +81,19 @@ def main() -> None:
     ap.add_argument("--full", action="store_true", help="also run the full reproduction")
     ap.add_argument("--agents", type=int, default=10000)
     ap.add_argument("--updates", type=int, default=300, help="updates for the batched run")
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs per figure")
     args = ap.parse_args()
+    best = lambda f: min(f() for _ in range(max(1, args.repeat)))   # noqa: E731
     net = str(ROOT / "programs" / "qlearn.yaml")
     print(f"machine: {os.cpu_count()} cores; load {os.getloadavg()[0]:.2f}")
-    base = plain_learner()
+    base = -best(lambda: -plain_learner())
     print(f"plain Python + gymnasium Q-learner: {base:,.0f} updates/s "
           f"({1e6 / base:.1f} us per update)\n")
-    timed(UCC + ["run", net, "--updates", "10"])       # warm the compiled-engine cache
+    timed(UCC + ["run", net, "--updates", "10"])       # warm the caches: compiled engine,
+    timed(UCC + ["run", net, "--updates", "1", "--agents", "16"])   # lanes engine
     # 1. batched training
-    dt, _ = timed(UCC + ["run", net, "--agents", str(args.agents), "--updates",
-                         str(args.updates)])
+    dt = best(lambda: timed(UCC + ["run", net, "--agents", str(args.agents), "--updates",
+                                   str(args.updates)])[0])
     rate = args.agents * args.updates / dt
     row(f"1. {args.agents:,} agents x {args.updates} updates, whole `ucc run`",
         f"{rate:,.0f} agent-upd/s", rate / base, 100)
@@ -103,7 +108,7 @@ def main() -> None:
     except (ValueError, IndexError):
         print("5. resident memory: /usr/bin/time is not available")
     # 2. one agent
-    dt, _ = timed(UCC + ["run", net, "--updates", "20000"])
+    dt = best(lambda: timed(UCC + ["run", net, "--updates", "20000"])[0])
     rate = 20000 / dt
     row("2. one agent, 20,000 updates, whole `ucc run`", f"{rate:,.0f} upd/s",
         rate / base, 1)
@@ -112,9 +117,9 @@ def main() -> None:
             "from ucc.profile import load_profile;p=load_profile();"
             "[compile_file(f,p) for f in glob.glob('programs/**/*.uc',recursive=True) "
             "if '/lib/' not in f];print(time.perf_counter()-t)")
-    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
-                       text=True, check=True)
-    sec = float(r.stdout.strip())
+    sec = best(lambda: float(subprocess.run([sys.executable, "-c", code], cwd=ROOT,
+                                            capture_output=True, text=True,
+                                            check=True).stdout.strip()))
     row("4. compile all of programs/ (fresh process)", f"{sec:.3f} s", 0.5 / sec, 1)
     # 3. the full reproduction
     if args.full:

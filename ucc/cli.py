@@ -20,7 +20,12 @@ import sys
 from pathlib import Path
 from typing import Callable, Iterable
 
-import click
+# ucc's parallelism is explicit (OpenMP threads in the generated C, worker processes in
+# experiments); OpenBLAS's own threads only compete with it for the cores (measured
+# 10-17% slower at 10,000 agents on 2 cores).  Set before anything imports numpy.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import click  # noqa: E402
 
 from .diag import Diagnostic, DiagnosticError, SOURCES, render_all
 from .profile import Profile, ProfileError, load_profile

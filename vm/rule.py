@@ -10,9 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ucc.diag import DiagnosticError, Span, did_you_mean, error
 from ucc.profile import Profile
+
+if TYPE_CHECKING:                  # imported lazily at run time (see parser())
+    import lark
 
 GRAMMAR = Path(__file__).resolve().parent.parent / "ucc" / "grammar" / "rule.lark"
 _PARSER: lark.Lark | None = None

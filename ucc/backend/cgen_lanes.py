@@ -1,26 +1,30 @@
-"""C code generation for the ``lanes`` VM engine (vm/lanes.py): agents in SIMD lanes.
+"""C++ code generation for the ``lanes`` VM engine (vm/lanes.py): agents in SIMD lanes.
 
 The ``compiled`` engine (ucc.backend.cgen) runs one agent at a time.  This generator
 runs a *block* of :data:`LB` agents in lockstep: every register, port, trace and weight
-of the block is a lane array ``i64[LB]`` in a block-local buffer, and every decoded
-instruction becomes one loop over the lanes under ``#pragma omp simd``, which the C
-compiler turns into vector instructions.  The instruction's C is the same as the
-compiled engine's: both take it from :data:`ucc.backend.cgen.TEMPLATES` and bound it with
-:func:`ucc.backend.cgen._bound_policy`, so there is one table of instruction semantics.
+of the block is a vector ``V`` of LB int64 (GCC's vector extensions, compiled as C++ so
+that ``c ? a : b`` works on vectors), and every decoded instruction is one vector
+operation.  The instruction's expression is the compiled engine's: both take it from
+:data:`ucc.backend.cgen.TEMPLATES` and bound it with :func:`ucc.backend.cgen._bound_policy`
+(the two macros the templates use, SHL and BOOL, have a scalar and a vector definition),
+so there is one table of instruction semantics.
 
-Control flow is predicated.  Each lane has an active flag ``m`` and a pending branch
+Control flow is predicated.  Each lane has an active mask ``m`` and a pending branch
 target ``tg``: a taken branch parks the lane (m = 0, tg = target), a label re-activates
 the lanes parked on it, ``end`` parks a lane for good.  Branches only go forward, so one
 pass in address order runs every lane's own path.  When no lane is active the code jumps
 straight to the next label (a gated-off neuron costs a few vector operations).
 
-A block gathers its agents' state from the State arrays (layout (·, A, N)) into the
-lane buffer once per ``ucc_run`` call, runs all requested steps, and scatters it back, so
-the host interface works between calls exactly as for the other engines.  Skipping is
-exact and block-wide, as in the compiled engine: a population is skipped when no lane of
-the block received input and its last untouched run changed nothing; a plastic
-connection is re-evaluated only where x0 or a trace changed since an evaluation that
-changed nothing.  These memos live in the block buffer, so they start fresh each call.
+A block gathers its agents' state from the State arrays (layout (., A, N)) into an
+aligned buffer once per ``ucc_run`` call, runs all requested steps, and scatters it
+back, so the host interface works between calls exactly as for the other engines.
+Skipping is exact and block-wide (docs/engines.md): a population is skipped when no
+lane received input and its last run without input changed no state; learning
+evaluates only the synapses its last evaluation changed and those whose x0 column or
+trace row changed.  These memos live in the block, so they start fresh each call.
+
+The per-instruction code is here; the step around it (gather and scatter, delivery,
+bounds, learning, the block function) is in :mod:`ucc.backend.cgen_lanes_step`.
 
 Faults: a lane records its first fault; the block stops after the population in which
 one of its lanes faulted, so the earliest (step, population, agent, neuron) is the
@@ -31,8 +35,8 @@ from __future__ import annotations
 
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
-from .cgen import (HEADER, TEMPLATES, CodegenError, K, Layout, _bound_policy, _carray, _csr,
-                   _gate_prefix, _int, rule_inputs, rule_total, written_before_read)
+from .cgen import (HEADER, TEMPLATES, CodegenError, K, Layout, _bound_policy, _gate_prefix,
+                   _int, written_before_read)
 
 LB = 8                                    # agents per block (lanes): one 512-bit vector
 
@@ -273,350 +277,6 @@ FAULTS_MACRO = ("#define FAULTS(kind, addr, E) do { for (int l2 = 0; l2 < LB; l2
                 "*bad = 1; } } while (0)")
 
 
-# --------------------------------------------------------------------------- the block
-# kinds of rows in the transfer table: (X, A, N) int64, (X, A, N) bool, (X, A) int64,
-# and plastic weights / tags (A, post, pre) through the connection's synapse list
-X_NEURON, X_SENT, X_AGENT, X_SYN = 0, 1, 2, 3
-
-
-def _transfer_rows(pplans, cplans, S) -> list[tuple]:
-    """(kind, slot, x, offset, count, scatter_only, conn) per lane array to move."""
-    rows = []
-    for pp in pplans:
-        s = S[("pop", pp.k)]
-        rows += [(X_NEURON, s["regs"], r, off, pp.N, 0, 0) for r, off in pp.reg.items()]
-        rows += [(X_AGENT, s["ovf"], r, off, 1, 0, 0) for r, off in pp.ovf.items()]
-        if pp.local_traces:
-            rows += [(X_NEURON, s["traces"], t, off, pp.N, 0, 0) for t, off in enumerate(pp.tr)]
-        if pp.has_trace:
-            rows += [(X_AGENT, s["trace_clips"], t, off, 1, 0, 0) for t, off in enumerate(pp.trc)]
-        rows += [(X_NEURON, s["acc"], q, off, pp.N, 1, 0) for q, off in enumerate(pp.acc)]
-        rows += [(X_AGENT, s["acc_clips"], q, off, 1, 0, 0) for q, off in enumerate(pp.accc)]
-        for b in (0, 1):
-            rows += [(X_NEURON, s[f"out{b}"], q, off, pp.N, 0, 0) for q, off in enumerate(pp.out[b])]
-            rows += [(X_SENT, s[f"sent{b}"], q, off, pp.N, 0, 0) for q, off in enumerate(pp.sent[b])]
-    for cp in cplans:
-        if cp.plastic:
-            s = S[("conn", cp.c)]
-            rows += [(X_SYN, s[f], cp.Q * cp.Pn, off, len(cp.syn), 0, cp.c)
-                     for f, off in (("W", cp.W), ("T", cp.Tg))]
-            rows.append((X_AGENT, s["clips"], 0, cp.clips, 1, 0, 0))
-    return rows
-
-
-def _transfer(pplans, cplans, S) -> list[str]:
-    """The transfer table and one function that gathers (or scatters) a block with it."""
-    rows = _transfer_rows(pplans, cplans, S)
-    plastic = [cp for cp in cplans if cp.plastic]
-    o = ["static const int64_t XFER[][7] = {"
-         + ", ".join("{" + ", ".join(str(int(v)) for v in r) + "}" for r in rows) + "};",
-         "static const int32_t *SFLAT(int c) {", "  switch (c) {"]
-    o += [f"    case {cp.c}: return c{cp.c}_sflat;" for cp in plastic]
-    o += ["    default: return 0;", "  }", "}",
-          "static void transfer(void **P, i64 A, i64 a0, i64 nv, i64 *L, int gather) {",
-          f"  for (int r = 0; r < {len(rows)}; r++) {{",
-          "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], off = x[3], N = x[4];",
-          "    if (gather && x[5]) continue;",
-          "    if (kind == 0) { i64 *g = (i64 *)P[x[1]];",
-          "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(X * A + a0 + l) * N + n];",
-          "        if (gather) L[off + n * LB + l] = *v; else *v = L[off + n * LB + l]; } }",
-          "    else if (kind == 1) { uint8_t *g = (uint8_t *)P[x[1]];",
-          "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { uint8_t *v = &g[(X * A + a0 + l) * N + n];",
-          "        if (gather) L[off + n * LB + l] = *v; else *v = (uint8_t)(L[off + n * LB + l] != 0); } }",
-          "    else if (kind == 2) { i64 *g = (i64 *)P[x[1]];",
-          "      for (i64 l = 0; l < nv; l++) { i64 *v = &g[X * A + a0 + l]; if (gather) L[off + l] = *v; else *v = L[off + l]; } }",
-          "    else { i64 *g = (i64 *)P[x[1]]; const int32_t *sf = SFLAT((int)x[6]);",
-          "      for (i64 q = 0; q < N; q++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(a0 + l) * X + sf[q]];",
-          "        if (gather) L[off + q * LB + l] = *v; else *v = L[off + q * LB + l]; } }",
-          "  }", "}", ""]
-    return o
-
-
-def _deliver(cp: ConnPlan, S) -> list[str]:
-    cn, c = cp.cn, cp.c
-    pre, post = cp.pre, cp.post
-    pq, qq = int(cn.pre_port), int(cn.post_port)
-    if not (0 <= pq < pre.pout and 0 <= qq < post.pin):
-        raise CodegenError("connection port out of range")
-    npre = int(cn.mask.any(axis=0).sum())
-    o = [f"    if (sd[{pre.k}][par ^ 1]) {{ /* conn {c} */",
-         f"      const i64 *DS = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}), "
-         f"*DP = L + (par ? {pre.out[0][pq]} : {pre.out[1][pq]});",
-         f"      i64 *AC = L + {post.acc[qq]};"]
-    if not cp.plastic:
-        o.append(f"      const i64 *W = (const i64 *)P[{S[('conn', c)]['W']}];")
-    o.append(f"      for (int i2 = 0; i2 < {npre}; i2++) {{ const int i = c{c}_pre[i2]; "
-             f"const V dp = LD(DP + i * LB), nz = (LD(DS + i * LB) != 0) & (dp != 0);")
-    o.append("        if (!ANY(nz)) continue;")
-    o.append(f"        const V pay = nz ? dp : ZV;")
-    o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) {{ "
-             f"i64 *ac = AC + c{c}_post[s2] * LB;")
-    if cp.plastic:
-        o.append(f"          ST(ac, LD(ac) + LD(L + {cp.W} + c{c}_ls[s2] * LB) * pay); }}")
-    else:
-        o.append(f"          ST(ac, LD(ac) + W[c{c}_flat[s2]] * pay); }}")
-    o.append(f"        tch[{post.k}] = 1; }}")
-    o.append("    }")
-    return o
-
-
-def _bound_acc(pp: PopPlan, prof) -> list[str]:
-    plo, phi = prof.payload_range
-    if prof.accumulator == "saturate":
-        b = f"const V r = {_clip('v', plo, phi)};"
-    else:
-        b = (f"const V r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)}) + "
-             f"({_int(plo)});")
-    o = [f"    if (tch[{pp.k}]) {{"]
-    for q in range(pp.pin):
-        o.append(f"      {{ i64 *x = L + {pp.acc[q]}; V cl = LD(L + {pp.accc[q]}); "
-                 f"for (int n = 0; n < {pp.N}; n++) {{ const V v = LD(x + n * LB); {b} "
-                 f"cl -= r != v; ST(x + n * LB, r); }} ST(L + {pp.accc[q]}, cl); }}")
-    o.append(f"      ad[{pp.k}] = 1; }}")
-    return o
-
-
-def _learn(cp: ConnPlan, prof) -> list[str]:
-    cn, c = cp.cn, cp.c
-    lr = cn.learning
-    pre, post = cp.pre, cp.post
-    pq = int(cn.pre_port)
-    Q, Pn, T = cp.Q, cp.Pn, post.T
-    stoch = lr.rounding == "stochastic"
-    names, us, ys = rule_inputs(lr, prof)
-    o = [f"    {{ /* learning, conn {c} */",
-         f"      const i64 *XV = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}); (void)XV;",
-         f"      i64 *MX = L + {cp.mx}, *MY = L + {cp.my}; (void)MX; (void)MY;",
-         # x0 is all zero when the pre-synaptic population sent nothing last step; the
-         # memo of an all-zero x0 is the flag mz alone (no copy, no compare)
-         f"      const int xz = !sd[{pre.k}][par ^ 1]; (void)xz;"]
-    for y in ys:
-        o.append(f"      const i64 *YV{y} = L + {post.tr[y - 1]};")
-    upat = "0LL"
-    for u in us:
-        o.append(f"      const i64 u{u} = (step & {_int((1 << u) - 1)}) == 0;")
-        upat += f" | (u{u} << {us.index(u)})"
-    o.append(f"      const i64 upat = {upat};")
-    # Exact skipping: D[s] marks the synapses the last evaluation changed.  Every other
-    # synapse would change nothing again while its x0 column, its trace row and the uK
-    # pattern are as at that evaluation (MX, MY, mu), so a step evaluates the union of
-    # the dirty synapses, the columns whose x0 changed and the rows whose traces changed.
-    full = "1" if stoch else f"!g_skip || !(b->mv[{c}] && b->mu[{c}] == upat)"
-    o.append(f"      const int full = {full};")
-    o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0;")
-    o.append("      if (!full) {")
-    if "x0" in names:
-        o.append(f"        if (b->mz[{c}] && xz) memset(cx, 0, {Pn}); else if (b->mz[{c}]) "
-                 f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); else "
-                 f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB));")
-    else:
-        o.append(f"        memset(cx, 0, {Pn});")
-    o.append(f"        for (int j = 0; j < {Q}; j++) anyy |= ry[j] = 0"
-             + "".join(f" || ANY(LD(MY + ({(y - 1) * Q} + j) * LB) != LD(YV{y} + j * LB))"
-                       for y in ys) + ";")
-    o.append("      }")
-    o.append(f"      if (full || b->nd[{c}] || anyx || anyy) {{")
-    o.append(f"        uint8_t *D = (uint8_t *)(L + {cp.D});")
-    o.append(f"        int nd = 0, chs = 0; V CL{c} = LD(L + {cp.clips});")
-    # one synapse (local index s, post j, pre i) over the lanes, as a macro
-    syn = [f"#define SYN{c}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
-           f"const int s = s__, j = j__, i = i__; (void)j; (void)i; \\",
-           f"  i64 *Tg = L + {cp.Tg} + s * LB, *Wg = L + {cp.W} + s * LB; V ch = ZV; \\",
-           f"  V t = LD(Tg), w = LD(Wg); const V x0 = LD(XV + i * LB); (void)x0; \\"]
-    for y in ys:
-        syn.append(f"  const V y{y} = LD(YV{y} + j * LB); \\")
-    ranges = {"t": prof.tag_range, "w": prof.weight_range}
-    for ri, rule in enumerate(lr.rules):
-        d = rule.denominator_bits
-        tot = rule_total(rule, binary=("x0",))
-        if stoch and d:
-            syn.append(f"    V rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = synapse_bits("
-                       f"(u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, (u64)i, "
-                       f"{d}); \\")
-            dl = f"(tot + rb{ri}) >> {d}"
-        elif d:
-            dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
-        else:
-            dl = "tot"
-        lo, hi = ranges[rule.target]
-        tv = rule.target
-        syn.append(f"    {{ const V tot = ZV + ({tot}); V nv = {tv} + ({dl}); "
-                   f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
-                   f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
-                   f"ch |= (c1 | c2) | (nv != {tv}); CL{c} -= c1 | c2; {tv} = nv; }} \\")
-    syn.append("  ST(Tg, t); ST(Wg, w); chs = ANY(ch & VALID); } while (0)")
-    o.extend(syn)
-    o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{ const int j = c{c}_sj[s2], "
-             f"i = c{c}_si[s2]; if (full || D[s2] || cx[i] || ry[j]) {{ SYN{c}(s2, j, i); "
-             f"D[s2] = (uint8_t)chs; nd += chs; }} }}")
-    o.append(f"#undef SYN{c}")
-    o.append(f"        ST(L + {cp.clips}, CL{c}); b->nd[{c}] = nd;")
-    if stoch:
-        o.append(f"        b->mv[{c}] = 0;")
-    else:
-        o.append(f"        b->mv[{c}] = 1; b->mu[{c}] = upat;")
-        if "x0" in names:
-            o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
-        for y in ys:
-            o.append(f"        memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
-    o.append("      }")
-    o.append("    }")
-    return o
-
-
-def _tables(cp: ConnPlan) -> list[str]:
-    c = cp.c
-    ptr, post, flat = _csr(cp.cn.mask, "pre")
-    o = [_carray("int32_t", f"c{c}_ptr", ptr), _carray("int32_t", f"c{c}_post", post),
-         _carray("int32_t", f"c{c}_flat", flat),
-         _carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1) if ptr[i + 1] > ptr[i]])]
-    if cp.plastic:
-        Pn = cp.Pn
-        o.append(_carray("int32_t", f"c{c}_ls", [cp.sidx[(f // Pn, f % Pn)] for f in flat]))
-        o.append(_carray("int32_t", f"c{c}_sj", [j for j, _ in cp.syn]))
-        o.append(_carray("int32_t", f"c{c}_si", [i for _, i in cp.syn]))
-        o.append(_carray("int32_t", f"c{c}_sflat", [j * Pn + i for j, i in cp.syn]))
-    return o
-
-
-def _block_struct(pplans, cplans) -> list[str]:
-    NP, NC = max(len(pplans), 1), max(len(cplans), 1)
-    return [
-        "typedef struct {",
-        "  void **P; i64 *L; i64 A, a0, nv, s, step; int par, strict, bad;",
-        "  V VALID; i64 SEED[LB], F[5 * LB]; const uint8_t *hp;",
-        f"  int sd[{NP}][2], ad[{NP}], idle[{NP}], tch[{NP}];",
-        f"  int mv[{NC}], mz[{NC}], nd[{NC}]; i64 mu[{NC}];",
-        "} blk_t;",
-        # each stage of a step is a function of its own (small functions keep the C++
-        # compiler's time linear in the network's size); BLK names the block's state
-        "#define STAGE static __attribute__((noinline)) void",
-        "#define BLK void **P = b->P; i64 *L = b->L; const i64 A = b->A, a0 = b->a0, "
-        "nv = b->nv, s = b->s, step = b->step; const int par = b->par; const V VALID = "
-        "b->VALID; const i64 *SEED = b->SEED; const uint8_t *hp = b->hp; int (*sd)[2] = "
-        "b->sd; int *ad = b->ad, *tch = b->tch; (void)P; (void)L; (void)A; (void)a0; "
-        "(void)nv; (void)s; (void)step; (void)par; (void)VALID; (void)SEED; (void)hp; "
-        "(void)sd; (void)ad; (void)tch;",
-        ""]
-
-
-def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
-    o: list[str] = []
-    for pp in pplans:
-        k = pp.k
-        o.append(f"STAGE begin{k}(blk_t *b) {{ BLK")
-        o.append(f"  if (sd[{k}][par]) {{ "
-                 + "".join(f"memset(L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]}), 0, "
-                           f"{pp.N * LB * 8}); " for q in range(pp.pout))
-                 + f"sd[{k}][par] = 0; }}")
-        o.append(f"  if (ad[{k}]) {{ "
-                 + "".join(f"memset(L + {pp.acc[q]}, 0, {pp.N * LB * 8}); " for q in range(pp.pin))
-                 + f"ad[{k}] = 0; }}")
-        o.append(f"  tch[{k}] = 0;")
-        sl = S[("pop", k)]
-        o.append(f"  if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{sl['pending']}];")
-        for q in range(pp.pin):
-            o.append(f"    for (int n = 0; n < {pp.N}; n++) for (int l = 0; l < nv; l++) {{ "
-                     f"i64 *pv = &pend[({q} * A + a0 + l) * {pp.N} + n]; if (*pv) {{ "
-                     f"L[{pp.acc[q]} + n * LB + l] += *pv; *pv = 0; tch[{k}] = 1; }} }}")
-        o.append("  }")
-        o.append("}")
-        o.append(f"STAGE bound{k}(blk_t *b) {{ BLK")
-        o.extend(_bound_acc(pp, prof))
-        o.append("}")
-        o.append(f"STAGE run{k}(blk_t *b) {{ BLK")
-        o.append(f"  if (g_skip && !tch[{k}] && b->idle[{k}]) return;")
-        o.append("  int snd = 0, chg = 0;")
-        o.append(f"  pop{k}(L, VALID, step, par, b->strict, b->F, &b->bad, &snd, &chg);")
-        o.append(f"  if (snd) sd[{k}][par] = 1;")
-        o.append(f"  b->idle[{k}] = g_skip && !tch[{k}] && !snd && !chg;")
-        o.append("}")
-    o.append("STAGE injections(blk_t *b) { BLK")
-    for inj in sorted(net.injects, key=lambda x: x.step):
-        pp = pplans[pindex[inj.pop]]
-        port = int(inj.port)
-        if not 0 <= port < pp.pin:
-            raise CodegenError("injection port out of range")
-        if inj.neurons is None:
-            ns = list(range(pp.N))
-        else:
-            ns = sorted({int(x) % pp.N if -pp.N <= int(x) < pp.N else -1 for x in inj.neurons})
-            if ns and ns[0] < 0:
-                raise CodegenError("injection neuron out of range")
-        o.append(f"  if (step == {_int(inj.step)}) {{ "
-                 + "".join(f"for (int l = 0; l < nv; l++) L[{pp.acc[port]} + {n} * LB + l] += "
-                           f"{_int(inj.value)}; " for n in ns)
-                 + f"tch[{pp.k}] = 1; }}")
-    o.append("}")
-    for cp in cplans:
-        o.append(f"STAGE deliver{cp.c}(blk_t *b) {{ BLK")
-        o.extend(_deliver(cp, S))
-        o.append("}")
-        if cp.plastic:
-            o.append(f"STAGE learn{cp.c}(blk_t *b) {{ BLK")
-            o.extend(_learn(cp, prof))
-            o.append("}")
-    return o
-
-
-def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
-    o = _block_struct(pplans, cplans) + _stages(net, pplans, cplans, pindex, prof, S)
-    o += ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "
-          "int strict, i64 *faults) {",
-          "  blk_t *b = (blk_t *)aligned_alloc(64, (sizeof(blk_t) + 63) / 64 * 64);",
-          f"  i64 *L = (i64 *)aligned_alloc(64, {buf.size * 8});",
-          "  if (!L || !b) { free(L); free(b); return 2; }",
-          f"  memset(L, 0, {buf.size * 8}); memset(b, 0, sizeof *b);",
-          "  b->P = P; b->L = L; b->A = A; b->a0 = a0; b->nv = nv; b->strict = strict;",
-          f"  b->hp = (const uint8_t *)P[{S['hp']}];",
-          "  for (int l = 0; l < LB; l++) { b->VALID[l] = l < nv ? -1 : 0; "
-          f"b->SEED[l] = l < nv ? (i64)((const u64 *)P[{S['seeds']}])[a0 + l] : 0; }}",
-          f"  for (int k = 0; k < {max(len(pplans), 1)}; k++) b->sd[k][0] = b->sd[k][1] = 1;",
-          "  transfer(P, A, a0, nv, L, 1);",
-          "  for (i64 s = 0; s < nsteps && !b->bad; s++) {",
-          "    b->s = s; b->step = step0 + s; par ^= 1; b->par = par;"]
-    o += [f"    begin{pp.k}(b);" for pp in pplans]
-    if net.injects:
-        o.append("    injections(b);")
-    o += [f"    deliver{cp.c}(b);" for cp in cplans]
-    o += [f"    bound{pp.k}(b);" for pp in pplans]
-    o += [f"    run{pp.k}(b); if (b->bad) break;" for pp in pplans]
-    o.append("    if (b->bad) break;")
-    o += [f"    learn{cp.c}(b);" for cp in cplans if cp.plastic]
-    o += ["  }",
-          "  transfer(P, A, a0, nv, L, 0);",
-          "  for (int l = 0; l < nv; l++) for (int x = 0; x < 5; x++) "
-          "faults[(a0 + l) * 5 + x] = b->F[x * LB + l];",
-          "  const int bad = b->bad;",
-          "  free(L); free(b);",
-          "  return bad;",
-          "}"]
-    return o
-
-
-RUNNER = r"""
-/* io: [0] step0, [1] parity, [2] strict, [3] threads, [4] agents, [5] nsteps, [6] skip;
-   faults: agents x 5 (step, kind, pop, neuron, addr), kind 0 = none */
-extern "C" int ucc_run(void **P, const i64 *io, i64 *faults) {
-  const i64 A = io[4], nsteps = io[5], nb = (A + LB - 1) / LB;
-  const int par = (int)io[1], strict = (int)io[2];
-  int nt = (int)io[3]; if (nt < 1) nt = 1;
-  int bad = 0;
-  g_skip = (int)io[6];
-#ifdef _OPENMP
-  #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (nt > 1 && nb > 1) reduction(|:bad)
-#endif
-  for (i64 b = 0; b < nb; b++) {
-    const i64 a0 = b * LB, nv = A - a0 < LB ? A - a0 : LB;
-    bad |= block(P, A, a0, nv, io[0], nsteps, par, strict, faults);
-  }
-  return bad;
-}
-extern "C" int ucc_abi(void) { return 1; }
-extern "C" int ucc_lanes(void) { return LB; }
-"""
-
-
 def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     """C source for ``net`` (agents in blocks of LB lanes) plus the pointer-table layout."""
     prof = net.profile
@@ -638,6 +298,7 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     buf = Buf()
     pplans = [PopPlan(k, ps, prof, buf, k in plastic_post) for k, ps in enumerate(pops)]
     T = max(prof.traces, 1)
+    from .cgen_lanes_step import RUNNER, _block, _tables, _transfer
     cplans = [ConnPlan(c, cs, buf, pplans[pindex[cs.conn.pre]], pplans[pindex[cs.conn.post]], T)
               for c, cs in enumerate(conns)]
     out = ["#define UCC_VECTOR 1",
