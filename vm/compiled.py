@@ -75,6 +75,13 @@ def _cpu_id() -> str:
     return ident
 
 
+def _load(so: Path) -> ctypes.CDLL:
+    try:
+        return ctypes.CDLL(str(so))
+    except OSError as e:
+        raise CompilerUnavailable(f"the compiled network does not load: {e}") from None
+
+
 def build(source: str, flags: list[str] | None = None) -> tuple[ctypes.CDLL, float]:
     """Compile (or fetch from the cache) and load; returns (library, seconds spent)."""
     import time
@@ -97,8 +104,13 @@ def build(source: str, flags: list[str] | None = None) -> tuple[ctypes.CDLL, flo
                                capture_output=True, text=True)
             if r.returncode != 0:
                 raise CompilerUnavailable(f"C compilation failed ({cc}):\n{r.stderr[-2000:]}")
+            _load(tmp_so)              # a library that does not load is never cached
             os.replace(tmp_so, so)
-    lib = ctypes.CDLL(str(so))
+    try:
+        lib = _load(so)
+    except CompilerUnavailable:        # a broken cache entry (e.g. another compiler's)
+        so.unlink(missing_ok=True)
+        raise
     lib.ucc_run.restype = ctypes.c_int
     lib.ucc_run.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     _LIBS[key] = lib

@@ -18,8 +18,9 @@ from ucc.backend import cgen_lanes
 
 from .compiled import FLAGS, CompiledEngine
 
-LANE_FLAGS = ["-x", "c++"] + (FLAGS if os.environ.get("UCC_COPT")
-                              else ["-O2", "-march=native"] + FLAGS[1:])
+# C++ for the vector extensions' ?:, without exceptions or RTTI (no C++ runtime needed)
+LANE_FLAGS = ["-x", "c++", "-fno-exceptions", "-fno-rtti"] + (
+    FLAGS if os.environ.get("UCC_COPT") else ["-O2", "-march=native"] + FLAGS[1:])
 
 
 class LanesEngine(CompiledEngine):

@@ -160,25 +160,42 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     for y in ys:
         syn.append(f"  const V y{y} = LD(YV{y} + j * LB); \\")
     ranges = {"t": prof.tag_range, "w": prof.weight_range}
-    for ri, rule in enumerate(lr.rules):
-        d = rule.denominator_bits
-        tot = rule_total(rule, binary=("x0",))
-        if stoch and d:
-            syn.append(f"    V rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = synapse_bits("
-                       f"(u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, (u64)i, "
-                       f"{d}); \\")
-            dl = f"(tot + rb{ri}) >> {d}"
-        elif d:
-            dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
-        else:
-            dl = "tot"
-        lo, hi = ranges[rule.target]
-        tv = rule.target
-        syn.append(f"    {{ const V tot = ZV + ({tot}); V nv = {tv} + ({dl}); "
-                   f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
-                   f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
-                   f"ch |= (c1 | c2) | (nv != {tv}); CL{c} -= c1 | c2; {tv} = nv; }} \\")
-    syn.append("  ST(Tg, t); ST(Wg, w); chs = ANY(ch & VALID); } while (0)")
+
+    def apply(ch: str, count: bool) -> None:
+        """The rules once on t and w (tag first), marking changes in ch."""
+        for ri, rule in enumerate(lr.rules):
+            d = rule.denominator_bits
+            tot = rule_total(rule, binary=("x0",))
+            if stoch and d:
+                syn.append(f"    V rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = "
+                           f"synapse_bits((u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, "
+                           f"(u64)step, (u64)j, (u64)i, {d}); \\")
+                dl = f"(tot + rb{ri}) >> {d}"
+            elif d:
+                dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
+            else:
+                dl = "tot"
+            lo, hi = ranges[rule.target]
+            tv = rule.target
+            syn.append(f"    {{ const V tot = ZV + ({tot}); V nv = {tv} + ({dl}); "
+                       f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
+                       f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
+                       f"{ch} |= (c1 | c2) | (nv != {tv}); "
+                       + (f"CL{c} -= c1 | c2; " if count else "") + f"{tv} = nv; }} \\")
+
+    apply("ch", True)
+    syn.append("  ST(Tg, t); ST(Wg, w); \\")
+    if stoch:
+        syn.append("  chs = ANY(ch & VALID); } while (0)")
+    else:
+        # A synapse that changed is applied once more, in registers: when that changes
+        # nothing, its next evaluation with the same x0, traces and uK would change
+        # nothing either, so it is not marked (the step after a trace write then costs
+        # no sweep of the row it rewrote).
+        syn.append("  chs = 0; if (ANY(ch & VALID)) { const V t_1 = t, w_1 = w; V ch2 = ZV; \\")
+        syn.append("    { V t = t_1, w = w_1; \\")
+        apply("ch2", False)
+        syn.append("    } chs = ANY(ch2 & VALID); } } while (0)")
     o.extend(syn)
     o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{ const int j = c{c}_sj[s2], "
              f"i = c{c}_si[s2]; if (full || D[s2] || cx[i] || ry[j]) {{ SYN{c}(s2, j, i); "
@@ -246,7 +263,6 @@ def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
         o.append(f"  if (ad[{k}]) {{ "
                  + "".join(f"memset(L + {pp.acc[q]}, 0, {pp.N * LB * 8}); " for q in range(pp.pin))
                  + f"ad[{k}] = 0; }}")
-        o.append(f"  tch[{k}] = 0;")
         sl = S[("pop", k)]
         o.append(f"  if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{sl['pending']}];")
         for q in range(pp.pin):
@@ -309,12 +325,23 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
           "  transfer(P, A, a0, nv, L, 1);",
           "  for (i64 s = 0; s < nsteps && !b->bad; s++) {",
           "    b->s = s; b->step = step0 + s; par ^= 1; b->par = par;"]
-    o += [f"    begin{pp.k}(b);" for pp in pplans]
+    # the cheap guards of every stage are here, so a stage with nothing to do costs no call
+    o.append("    memset(b->tch, 0, sizeof b->tch);")
+    o += [f"    if (b->sd[{pp.k}][par] || b->ad[{pp.k}] || (s == 0 && b->hp[{pp.k}])) "
+          f"begin{pp.k}(b);" for pp in pplans]
     if net.injects:
         o.append("    injections(b);")
-    o += [f"    deliver{cp.c}(b);" for cp in cplans]
-    o += [f"    bound{pp.k}(b);" for pp in pplans]
-    o += [f"    run{pp.k}(b); if (b->bad) break;" for pp in pplans]
+    for cp in cplans:
+        cond = f"b->sd[{cp.pre.k}][par ^ 1]"
+        pres = [i for i in range(cp.Pn) if cp.cn.mask[:, i].any()]
+        if len(pres) == 1:            # one sender (a gate's fan-out): did it spike at all?
+            pq = int(cp.cn.pre_port)
+            cond += (f" && ANY(LD(L + (par ? {cp.pre.sent[0][pq]} : {cp.pre.sent[1][pq]}) + "
+                     f"{pres[0]} * LB))")
+        o.append(f"    if ({cond}) deliver{cp.c}(b);")
+    o += [f"    if (b->tch[{pp.k}]) bound{pp.k}(b);" for pp in pplans]
+    o += [f"    if (!(g_skip && !b->tch[{pp.k}] && b->idle[{pp.k}])) {{ run{pp.k}(b); "
+          f"if (b->bad) break; }}" for pp in pplans]
     o.append("    if (b->bad) break;")
     o += [f"    learn{cp.c}(b);" for cp in cplans if cp.plastic]
     o += ["  }",
