@@ -635,23 +635,40 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
     for y in ys:
         o.append(f"          const i64 y{y} = yv{y}[j];")
     ranges = {"t": prof.tag_range, "w": prof.weight_range}
-    for ri, rule in enumerate(lr.rules):
-        d = rule.denominator_bits
-        tot = rule_total(rule)
-        o.append(f"          {{ i64 tot = {tot}, dl;")
-        if stoch and d:
-            o.append(f"            dl = (tot + synapse_bits(seed, {int(cn.index)}ULL, {ri}ULL, "
-                     f"(u64)step, (u64)j, (u64)i, {d})) >> {d};")
-        elif d:
-            o.append(f"            dl = (tot + {_int(1 << (d - 1))}) >> {d};")
-        else:
-            o.append("            dl = tot;")
-        lo, hi = ranges[rule.target]
-        tv = rule.target
-        o.append(f"            i64 nv = {tv} + dl;")
-        o.append(f"            if (nv < {_int(lo)}) {{ nv = {_int(lo)}; clips[a]++; changed = 1; }}"
-                 f" else if (nv > {_int(hi)}) {{ nv = {_int(hi)}; clips[a]++; changed = 1; }}")
-        o.append(f"            if (nv != {tv}) changed = 1; {tv} = nv; }}")
+
+    def apply(flag: str, count: bool) -> None:
+        """The rules once on t and w (tag first); flag = 1 when something changed."""
+        for ri, rule in enumerate(lr.rules):
+            d = rule.denominator_bits
+            tot = rule_total(rule)
+            o.append(f"          {{ i64 tot = {tot}, dl;")
+            if stoch and d:
+                o.append(f"            dl = (tot + synapse_bits(seed, {int(cn.index)}ULL, "
+                         f"{ri}ULL, (u64)step, (u64)j, (u64)i, {d})) >> {d};")
+            elif d:
+                o.append(f"            dl = (tot + {_int(1 << (d - 1))}) >> {d};")
+            else:
+                o.append("            dl = tot;")
+            lo, hi = ranges[rule.target]
+            tv = rule.target
+            inc = "clips[a]++; " if count else ""
+            o.append(f"            i64 nv = {tv} + dl;")
+            o.append(f"            if (nv < {_int(lo)}) {{ nv = {_int(lo)}; {inc}{flag} = 1; }}"
+                     f" else if (nv > {_int(hi)}) {{ nv = {_int(hi)}; {inc}{flag} = 1; }}")
+            o.append(f"            if (nv != {tv}) {flag} = 1; {tv} = nv; }}")
+
+    if stoch:
+        apply("changed", True)
+    else:
+        # a synapse that changed is applied once more (in locals): unchanged then, its
+        # next evaluation with the same x0, traces and uK would change nothing either,
+        # so it leaves the memo valid (the step after a trace write needs no sweep)
+        o.append("          int cs_ = 0;")
+        apply("cs_", True)
+        o.append("          if (cs_) { const i64 t_1 = t, w_1 = w; int c2_ = 0; "
+                 "{ i64 t = t_1, w = w_1;")
+        apply("c2_", False)
+        o.append("          } if (c2_) changed = 1; }")
     o.append("          Tg[f] = t; Wg[f] = w;")
     body = o[top:]
     del o[top:]
