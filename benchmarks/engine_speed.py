@@ -1,4 +1,4 @@
-"""Agent-updates per second of the three VM engines on the paper's training circuit.
+"""Agent-updates per second of the VM engines on the paper's training circuit.
 
     python benchmarks/engine_speed.py [--net programs/qlearn.yaml] [--budget 60]
 
@@ -6,7 +6,8 @@ An update is one turn of the gating ring (gating.period steps, 9 for qlearn.yaml
 each engine and agent count (1, 100, 10,000) the script first runs a short probe to
 estimate the rate, skips combinations whose measured run would take longer than
 --budget seconds, then times Simulation.run (no probes: the compiled engine stays in C).
-Compile time of the compiled engine is reported separately (cold: an empty cache).
+Compile time of the compiled and lanes engines is reported separately (cold: an empty
+cache).  Ratios are against the batched (numpy) engine and, for lanes, against compiled.
 Not a test; numbers depend on the machine and its load.
 """
 from __future__ import annotations
@@ -33,6 +34,31 @@ def rate(net, engine, agents, updates, seed=1):
     return agents * updates / dt, dt
 
 
+def cold_build(net, engine: str) -> None:
+    """Code generation + compile time of a C engine with an empty cache, then warm the
+    real cache."""
+    import vm.compiled as C
+    from vm.sim import ENGINES
+    from vm.state import State
+    cls = ENGINES[engine]
+    with tempfile.TemporaryDirectory() as d:
+        old = os.environ.get("UCC_CACHE")
+        os.environ["UCC_CACHE"] = d
+        C._LIBS.clear()
+        t0 = time.perf_counter()
+        eng = cls(State(net, 1, 0))
+        total = time.perf_counter() - t0
+        if old is None:
+            del os.environ["UCC_CACHE"]
+        else:
+            os.environ["UCC_CACHE"] = old
+        C._LIBS.clear()
+    print(f"{engine} engine: code generation + compile {total:.2f} s "
+          f"(cc {eng.compile_seconds:.2f} s, {eng.source.count(chr(10))} lines); "
+          f"cached afterwards")
+    cls(State(net, 1, 0))                       # warm the real cache
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--net", default=str(ROOT / "programs" / "qlearn.yaml"))
@@ -42,32 +68,15 @@ def main(argv=None) -> int:
     ap.add_argument("--max-updates", type=int, default=20_000,
                     help="cap per run (qlearn halts its ring at a score of 500, after which "
                          "updates are nearly free: keep runs shorter than that)")
-    ap.add_argument("--engines", default="reference,batched,compiled")
+    ap.add_argument("--engines", default="reference,batched,compiled,lanes")
     args = ap.parse_args(argv)
     net = load_network(args.net)
     engines = args.engines.split(",")
     counts = [int(x) for x in args.agents.split(",")]
 
-    if "compiled" in engines:
-        from vm.compiled import CompiledEngine
-        from vm.state import State
-        with tempfile.TemporaryDirectory() as d:
-            old = os.environ.get("UCC_CACHE")
-            os.environ["UCC_CACHE"] = d
-            import vm.compiled as C
-            C._LIBS.clear()
-            t0 = time.perf_counter()
-            eng = CompiledEngine(State(net, 1, 0))
-            total = time.perf_counter() - t0
-            if old is None:
-                del os.environ["UCC_CACHE"]
-            else:
-                os.environ["UCC_CACHE"] = old
-            C._LIBS.clear()
-        print(f"compiled engine: code generation + C compile {total:.2f} s "
-              f"(cc {eng.compile_seconds:.2f} s, {eng.source.count(chr(10))} lines of C); "
-              f"cached afterwards")
-        CompiledEngine(State(net, 1, 0))          # warm the real cache
+    for e in ("compiled", "lanes"):
+        if e in engines:
+            cold_build(net, e)
 
     results: dict[tuple[str, int], float | None] = {}
     last: dict[str, float] = {}
@@ -92,9 +101,10 @@ def main(argv=None) -> int:
                   f"{r:14,.0f} agent-updates/s", flush=True)
 
     print()
-    head = f"{'agents':>7}" + "".join(f"{e:>16}" for e in engines)
-    if "compiled" in engines:
-        head += "".join(f"{'compiled/' + e:>20}" for e in engines if e != "compiled")
+    pairs = [(a, b) for a, b in (("compiled", "batched"), ("lanes", "batched"),
+                                 ("lanes", "compiled")) if a in engines and b in engines]
+    head = (f"{'agents':>7}" + "".join(f"{e:>16}" for e in engines)
+            + "".join(f"{a + '/' + b:>20}" for a, b in pairs))
     print("agent-updates per second (" + Path(args.net).name + ")")
     print(head)
     for A in counts:
@@ -102,13 +112,9 @@ def main(argv=None) -> int:
         for e in engines:
             r = results.get((e, A))
             row += f"{'skipped' if r is None else f'{r:,.0f}':>16}"
-        if "compiled" in engines:
-            c = results.get(("compiled", A))
-            for e in engines:
-                if e == "compiled":
-                    continue
-                r = results.get((e, A))
-                row += f"{'-' if not r or not c else f'{c / r:,.1f}x':>20}"
+        for a, b in pairs:
+            x, y = results.get((a, A)), results.get((b, A))
+            row += f"{'-' if not x or not y else f'{x / y:,.1f}x':>20}"
         print(row)
     return 0
 
