@@ -1,0 +1,54 @@
+"""engine="auto" (the default of `ucc run`): lanes from 16 agents, compiled below, and a
+compiler that fails is a fallback, never a traceback."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import vm.compiled as C
+import vm.lanes as LN
+from vm import Simulation, load_network
+from vm.compiled import CompilerUnavailable, compiler
+from vm.sim import LANES_MIN_AGENTS, auto_engines
+
+ROOT = Path(__file__).resolve().parents[2]
+NET = ROOT / "programs" / "ring_relay.yaml"
+
+try:
+    compiler()
+except CompilerUnavailable:              # pragma: no cover
+    pytest.skip("no C compiler", allow_module_level=True)
+
+
+def test_auto_order():
+    assert auto_engines(1) == ["compiled", "batched"]
+    assert auto_engines(LANES_MIN_AGENTS) == ["lanes", "compiled", "batched"]
+    assert auto_engines(500, trace=print) == ["reference"]
+
+
+def test_auto_picks_by_agent_count():
+    net = load_network(str(NET))
+    assert Simulation(net, agents=LANES_MIN_AGENTS - 1, engine="auto").engine.name == "compiled"
+    assert Simulation(net, agents=LANES_MIN_AGENTS, engine="auto").engine.name == "lanes"
+
+
+def test_a_failing_cxx_build_falls_back(monkeypatch, tmp_path):
+    monkeypatch.setenv("UCC_CACHE", str(tmp_path))
+    monkeypatch.setattr(C, "_LIBS", {})
+    monkeypatch.setattr(LN.LanesEngine, "flags", ["-x", "c++", "-no-such-flag"] + C.FLAGS)
+    net = load_network(str(NET))
+    sim = Simulation(net, agents=32, engine="auto")
+    assert sim.engine.name == "compiled"
+    with pytest.raises(CompilerUnavailable):          # asked for by name: the error
+        Simulation(net, agents=32, engine="lanes")
+
+
+def test_a_library_that_does_not_load_is_not_cached(monkeypatch, tmp_path):
+    monkeypatch.setenv("UCC_CACHE", str(tmp_path))
+    monkeypatch.setattr(C, "_LIBS", {})
+    # links, but needs a symbol nothing provides: dlopen fails
+    src = "extern int ucc_missing_symbol(void);\nint ucc_run(void){return ucc_missing_symbol();}\n"
+    with pytest.raises(CompilerUnavailable, match="does not load"):
+        C.build(src)
+    assert list(tmp_path.glob("ucc-*.so")) == []
