@@ -152,19 +152,61 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     o.append(f"      if (full || b->nd[{c}] || anyx || anyy) {{")
     o.append(f"        uint8_t *D = (uint8_t *)(L + {cp.D});")
     o.append(f"        int nd = 0, chs = 0; V CL{c} = LD(L + {cp.clips});")
-    # one synapse (local index s, post j, pre i) over the lanes, as a macro
-    syn = [f"#define SYN{c}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
+    ranges = {"t": prof.tag_range, "w": prof.weight_range}
+    o.extend(_synapse_macro(f"SYN{c}", cp, prof, ranges, stoch, ys, zero_x=False))
+    # x0 all zero in a column (most columns: the input layer is one-hot): x0 = 0 folds
+    # away, and a rule whose every term has x0 sums to 0, which rounds to 0 (nearest, and
+    # stochastic bits are below 2^D): only its clip check remains
+    zx = "x0" in names
+    if zx:
+        o.extend(_synapse_macro(f"SYZ{c}", cp, prof, ranges, stoch, ys, zero_x=True))
+        o.append(f"        uint8_t xa[{Pn}]; if (xz) memset(xa, 0, {Pn}); else "
+                 f"for (int i = 0; i < {Pn}; i++) xa[i] = ANY(LD(XV + i * LB) != 0);")
+    call = (f"if (xa[i]) SYN{c}(s2, j, i); else SYZ{c}(s2, j, i);" if zx
+            else f"SYN{c}(s2, j, i);")
+    o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{ const int j = c{c}_sj[s2], "
+             f"i = c{c}_si[s2]; if (full || D[s2] || cx[i] || ry[j]) {{ {call} "
+             f"D[s2] = (uint8_t)chs; nd += chs; }} }}")
+    o.append(f"#undef SYN{c}" + (f"\n#undef SYZ{c}" if zx else ""))
+    o.append(f"        ST(L + {cp.clips}, CL{c}); b->nd[{c}] = nd;")
+    if stoch:
+        o.append(f"        b->mv[{c}] = 0;")
+    else:
+        o.append(f"        b->mv[{c}] = 1; b->mu[{c}] = upat;")
+        if "x0" in names:
+            o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
+        for y in ys:
+            o.append(f"        memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
+    o.append("      }")
+    o.append("    }")
+    return o
+
+
+def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]:
+    """One synapse (local index s, post j, pre i) over the lanes, as a macro: the rules,
+    then (nearest rounding) the idempotence check that decides its change flag."""
+    c, cn, lr = cp.c, cp.cn, cp.cn.learning
+    syn = [f"#define {name}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
            f"const int s = s__, j = j__, i = i__; (void)j; (void)i; \\",
            f"  i64 *Tg = L + {cp.Tg} + s * LB, *Wg = L + {cp.W} + s * LB; V ch = ZV; \\",
-           "  V t = LD(Tg), w = LD(Wg); const V x0 = LD(XV + i * LB); (void)x0; \\"]
+           "  V t = LD(Tg), w = LD(Wg); const V x0 = " + ("ZV" if zero_x else "LD(XV + i * LB)")
+           + "; (void)x0; \\"]
     for y in ys:
         syn.append(f"  const V y{y} = LD(YV{y} + j * LB); \\")
-    ranges = {"t": prof.tag_range, "w": prof.weight_range}
 
     def apply(ch: str, count: bool) -> None:
         """The rules once on t and w (tag first), marking changes in ch."""
         for ri, rule in enumerate(lr.rules):
             d = rule.denominator_bits
+            lo, hi = ranges[rule.target]
+            tv = rule.target
+            clip = (f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
+                    f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
+                    f"{ch} |= (c1 | c2) | (nv != {tv}); "
+                    + (f"CL{c} -= c1 | c2; " if count else "") + f"{tv} = nv;")
+            if zero_x and all("x0" in term.vars for term in rule.terms):
+                syn.append(f"    {{ V nv = {tv}; {clip} }} \\")
+                continue
             tot = rule_total(rule, binary=("x0",))
             if stoch and d:
                 syn.append(f"    V rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = "
@@ -175,13 +217,7 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
                 dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
             else:
                 dl = "tot"
-            lo, hi = ranges[rule.target]
-            tv = rule.target
-            syn.append(f"    {{ const V tot = ZV + ({tot}); V nv = {tv} + ({dl}); "
-                       f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
-                       f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
-                       f"{ch} |= (c1 | c2) | (nv != {tv}); "
-                       + (f"CL{c} -= c1 | c2; " if count else "") + f"{tv} = nv; }} \\")
+            syn.append(f"    {{ const V tot = ZV + ({tot}); V nv = {tv} + ({dl}); {clip} }} \\")
 
     apply("ch", True)
     syn.append("  ST(Tg, t); ST(Wg, w); \\")
@@ -196,23 +232,7 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
         syn.append("    { V t = t_1, w = w_1; \\")
         apply("ch2", False)
         syn.append("    } chs = ANY(ch2 & VALID); } } while (0)")
-    o.extend(syn)
-    o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{ const int j = c{c}_sj[s2], "
-             f"i = c{c}_si[s2]; if (full || D[s2] || cx[i] || ry[j]) {{ SYN{c}(s2, j, i); "
-             f"D[s2] = (uint8_t)chs; nd += chs; }} }}")
-    o.append(f"#undef SYN{c}")
-    o.append(f"        ST(L + {cp.clips}, CL{c}); b->nd[{c}] = nd;")
-    if stoch:
-        o.append(f"        b->mv[{c}] = 0;")
-    else:
-        o.append(f"        b->mv[{c}] = 1; b->mu[{c}] = upat;")
-        if "x0" in names:
-            o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
-        for y in ys:
-            o.append(f"        memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
-    o.append("      }")
-    o.append("    }")
-    return o
+    return syn
 
 
 def _tables(cp: ConnPlan) -> list[str]:

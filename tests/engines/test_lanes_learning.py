@@ -1,0 +1,63 @@
+"""The learning shortcuts of the lanes and compiled engines against the reference, over
+many steps in one call (where their skip memos live): rules whose every term
+has x0 (skipped on all-zero x0 columns), the re-application that decides a synapse's
+change flag, and stochastic rounding, with sparse per-agent spikes and traces."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests" / "vm"))
+
+import test_vm_diff as D  # noqa: E402
+from vm.compiled import CompilerUnavailable, compiler  # noqa: E402
+
+try:
+    compiler()
+except CompilerUnavailable:              # pragma: no cover
+    pytest.skip("no C compiler", allow_module_level=True)
+
+# r1 <- input a; a neuron with a non-zero input spikes on q (x0 of the plastic
+# connection) and sets its trace y1 to the input; the last register differs per agent
+PROG = [("rdin", 1, 0), ("add", 1, 1, 5), ("bz", 1, 5), ("send", 1, 1), ("trace", 1, 1),
+        ("end",)]
+
+RULES = [
+    ("dt = 2*u0*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),           # the paper's
+    ("dt = 2*u0*y1 - u0*t", "dw = 2^-1*x0*t", "stochastic"),
+    ("dt = x0*y1 - 2^-2*t", "dw = 3*2^-2*x0*y1 + 2^-3*x0*w", "nearest"),
+    ("dt = x0*y1 - 2^-2*t", "dw = 3*2^-2*x0*y1 + 2^-3*x0*w", "stochastic"),
+    ("dt = 2^-1*x0", "dw = x0*t - 2^-3*w", "stochastic"),
+]
+
+
+def final_states(net, engines, agents, chunks, value):
+    """Each engine: inject once, then run the chunks (each one call: the skip memos of
+    the C engines live through a call), snapshots after every chunk."""
+    from vm import Simulation
+    out = []
+    for engine in engines:
+        sim = Simulation(net, agents=agents, seed=3, engine=engine)
+        sim.inject("X", "a", value)
+        snaps = []
+        for n in chunks:
+            sim.run(n)
+            snaps.append(sim.snapshot())
+        out.append((snaps, None))
+    return out
+
+
+@pytest.mark.parametrize("rule", RULES, ids=[f"{r[1]}-{r[2]}" for r in RULES])
+def test_learning_shortcuts_agree_with_reference(rule):
+    regs = [[0, 0, 0]] * D.NREGS
+    net = D.build(PROG, regs, D.SIZE, rule)
+    # per-agent, per-neuron r5 in {-1, 0, 1}: some neurons spike every step with a
+    # constant trace (x0 and y1 unchanged: only the change flags decide what runs),
+    # others never; one injection at the start moves every tag
+    ref, lanes, comp = final_states(net, ("reference", "lanes", "compiled"), 17,
+                                    (1, 2, 30, 5), 5)
+    D.assert_same(ref, lanes)
+    D.assert_same(ref, comp)
