@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "vm"))
@@ -37,16 +39,19 @@ RULES = [
 def final_states(net, engines, agents, chunks, value):
     """Each engine: inject once, then run the chunks (each one call: the skip memos of
     the C engines live through a call), snapshots after every chunk."""
-    from vm import Simulation
+    from vm import Simulation, VMFault
     out = []
     for engine in engines:
         sim = Simulation(net, agents=agents, seed=3, engine=engine)
         sim.inject("X", "a", value)
-        snaps = []
-        for n in chunks:
-            sim.run(n)
-            snaps.append(sim.snapshot())
-        out.append((snaps, None))
+        snaps, fault = [], None
+        try:
+            for n in chunks:
+                sim.run(n)
+                snaps.append(sim.snapshot())
+        except VMFault as f:          # the state after a fault is unspecified: key only
+            fault, snaps = f.key(), snaps[:0]
+        out.append((snaps, fault))
     return out
 
 
@@ -59,5 +64,21 @@ def test_learning_shortcuts_agree_with_reference(rule):
     # others never; one injection at the start moves every tag
     ref, lanes, comp = final_states(net, ("reference", "lanes", "compiled"), 17,
                                     (1, 2, 30, 5), 5)
+    D.assert_same(ref, lanes)
+    D.assert_same(ref, comp)
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(prog=D.programs(),
+       regs=st.lists(st.lists(D.small, min_size=D.SIZE, max_size=D.SIZE), min_size=D.NREGS,
+                     max_size=D.NREGS),
+       value=D.values,
+       learn=st.one_of(st.none(), st.tuples(D.rules("t"), D.rules("w"),
+                                            st.sampled_from(["nearest", "stochastic"]))))
+def test_random_programs_in_one_call_agree(prog, regs, value, learn):
+    # several steps per call: idle skipping (and its temporaries) and the learning memos
+    # act across steps, which step-by-step comparisons never see
+    net = D.build(prog, regs, D.SIZE, learn)
+    ref, lanes, comp = final_states(net, ("reference", "lanes", "compiled"), 9, (3, 5), value)
     D.assert_same(ref, lanes)
     D.assert_same(ref, comp)
