@@ -28,12 +28,15 @@ MAX_STATE_BYTES = 8 << 30
 LANES_MIN_AGENTS = 16        # from here on, agents in SIMD lanes beat one agent at a time
 
 
-def auto_engines(agents: int, trace=None) -> list[str]:
+def auto_engines(agents: int, trace=None, probed: bool = False) -> list[str]:
     """The engines ``engine="auto"`` tries, fastest first (docs/engines.md: all agree bit
-    for bit): lanes for many agents, compiled, then batched where no compiler works."""
+    for bit): lanes for many agents, compiled, then batched where no compiler works.
+    Probes step one call per step, where lanes pays a gather and scatter of every block
+    (1,000 agents, 270 probed steps: 1.48 s against compiled's 0.46 s): not lanes then."""
     if trace is not None:
         return ["reference"]
-    return (["lanes"] if agents >= LANES_MIN_AGENTS else []) + ["compiled", "batched"]
+    lanes = agents >= LANES_MIN_AGENTS and not probed
+    return (["lanes"] if lanes else []) + ["compiled", "batched"]
 
 
 def state_bytes(net: Network, agents: int) -> int:
@@ -65,7 +68,13 @@ class Simulation:
         if engine != "auto" and engine not in ENGINES:
             raise ValueError(f"unknown engine '{engine}' (auto, reference, batched, compiled "
                              f"or lanes)")
-        for name in auto_engines(self.agents, trace) if engine == "auto" else [engine]:
+        self.probes: list[Probe] = list(net.probes)
+        for key in probes or []:
+            if all(p.key != key for p in self.probes):
+                self.probes.append(resolve_probe(net, key))
+        names = auto_engines(self.agents, trace, bool(self.probes)) if engine == "auto" \
+            else [engine]
+        for name in names:
             kw = {"skip_idle": skip_idle} if name != "reference" else {}
             try:
                 self.engine = ENGINES[name](self.state, strict=strict, trace=trace, **kw)
@@ -73,10 +82,6 @@ class Simulation:
             except CompilerUnavailable:
                 if engine != "auto":
                     raise
-        self.probes: list[Probe] = list(net.probes)
-        for key in probes or []:
-            if all(p.key != key for p in self.probes):
-                self.probes.append(resolve_probe(net, key))
         self._records: dict[str, list[np.ndarray]] = {p.key: [] for p in self.probes}
 
     # ------------------------------------------------------------ running
