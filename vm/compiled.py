@@ -142,6 +142,7 @@ class CompiledEngine:
         self.conns = list(state.conns)
         src, layout = self.codegen(net, self.pops, self.conns)
         self.source = src
+        self.layout = layout
         self.lib, self.compile_seconds = build(src, self.flags)
         # engine-side arrays (flags and memos), per population / connection
         T = max(net.profile.traces, 1)
@@ -204,6 +205,11 @@ class CompiledEngine:
         self.run(1)
 
     def run(self, steps: int) -> None:
+        self._call(steps, lambda io: self.lib.ucc_run(self.ptrs, io.ctypes.data,
+                                                       self.faults.ctypes.data))
+
+    def _call(self, steps: int, entry) -> None:
+        """Run ``steps`` steps through the C ``entry(io)``; faults as the reference's."""
         if steps <= 0:
             return
         st = self.st
@@ -223,7 +229,7 @@ class CompiledEngine:
         io = self.io
         io[0], io[1], io[2], io[3] = st.step, self.parity, int(self.strict), self.threads
         io[4], io[5], io[6] = st.agents, steps, int(self.skip_idle)
-        bad = self.lib.ucc_run(self.ptrs, io.ctypes.data, self.faults.ctypes.data)
+        bad = entry(io)
         if bad:
             f = self.faults
             hit = [(int(f[a, 0]), int(f[a, 2]), a, int(f[a, 3])) for a in range(st.agents)

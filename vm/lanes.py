@@ -12,11 +12,15 @@ for one call, so host writes between calls need no invalidation.
 """
 from __future__ import annotations
 
+import ctypes
 import os
+
+import numpy as np
 
 from ucc.backend import cgen_lanes
 
 from .compiled import FLAGS, CompiledEngine
+from .faults import VMFault
 
 # C++ for the vector extensions' ?:, without exceptions or RTTI (no C++ runtime needed)
 LANE_FLAGS = ["-x", "c++", "-fno-exceptions", "-fno-rtti"] + (
@@ -27,3 +31,39 @@ class LanesEngine(CompiledEngine):
     name = "lanes"
     codegen = staticmethod(cgen_lanes.generate)
     flags = LANE_FLAGS
+
+    def run_probed(self, steps: int, probes) -> tuple[list[np.ndarray], VMFault | None]:
+        """Run ``steps`` steps in one call, recording each probe after every step in C
+        (a probed run otherwise steps one call per step: a gather and scatter of every
+        block each).  Returns one int32 (steps, agents, neurons) array per probe, as
+        many steps as completed, and the fault that stopped the run, if any."""
+        st = self.st
+        A = st.agents
+        index = {ps.pop.name: k for k, ps in enumerate(self.pops)}
+        rows, outs, consts = [], [], []
+        for p in probes:
+            k = index[p.pop]
+            ps = self.pops[k]
+            arr = np.zeros((steps, A, ps.pop.size), np.int32)
+            row = self.layout.probe_rows.get((k, p.kind, p.index))
+            if row is None:            # a register no instruction names: it never changes
+                arr[:] = ps.regs[p.index].astype(np.int32)
+            else:
+                rows.append(row)
+                outs.append(arr)
+            consts.append(arr)
+        table = np.array(rows or [(0,) * 6], np.int64)
+        ptrs = (ctypes.POINTER(ctypes.c_int32) * max(len(outs), 1))(
+            *[a.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)) for a in outs])
+        lib = self.lib
+        lib.ucc_run_probed.restype = ctypes.c_int
+        lib.ucc_run_probed.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int64, ctypes.c_void_p]
+        start = st.step
+        try:
+            self._call(steps, lambda io: lib.ucc_run_probed(
+                self.ptrs, io.ctypes.data, self.faults.ctypes.data, table.ctypes.data,
+                len(rows), ctypes.cast(ptrs, ctypes.c_void_p)))
+        except VMFault as f:
+            done = f.step - start          # steps before the faulting one are complete
+            return [a[:done] for a in consts], f
+        return consts, None

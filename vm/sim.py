@@ -28,15 +28,12 @@ MAX_STATE_BYTES = 8 << 30
 LANES_MIN_AGENTS = 16        # from here on, agents in SIMD lanes beat one agent at a time
 
 
-def auto_engines(agents: int, trace=None, probed: bool = False) -> list[str]:
+def auto_engines(agents: int, trace=None) -> list[str]:
     """The engines ``engine="auto"`` tries, fastest first (docs/engines.md: all agree bit
-    for bit): lanes for many agents, compiled, then batched where no compiler works.
-    Probes step one call per step, where lanes pays a gather and scatter of every block
-    (1,000 agents, 270 probed steps: 1.48 s against compiled's 0.46 s): not lanes then."""
+    for bit): lanes for many agents, compiled, then batched where no compiler works."""
     if trace is not None:
         return ["reference"]
-    lanes = agents >= LANES_MIN_AGENTS and not probed
-    return (["lanes"] if lanes else []) + ["compiled", "batched"]
+    return (["lanes"] if agents >= LANES_MIN_AGENTS else []) + ["compiled", "batched"]
 
 
 def state_bytes(net: Network, agents: int) -> int:
@@ -72,9 +69,7 @@ class Simulation:
         for key in probes or []:
             if all(p.key != key for p in self.probes):
                 self.probes.append(resolve_probe(net, key))
-        names = auto_engines(self.agents, trace, bool(self.probes)) if engine == "auto" \
-            else [engine]
-        for name in names:
+        for name in auto_engines(self.agents, trace) if engine == "auto" else [engine]:
             kw = {"skip_idle": skip_idle} if name != "reference" else {}
             try:
                 self.engine = ENGINES[name](self.state, strict=strict, trace=trace, **kw)
@@ -96,6 +91,20 @@ class Simulation:
 
     def run(self, steps: int, progress=None) -> None:
         """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step."""
+        probed = getattr(self.engine, "run_probed", None)
+        if probed is not None and self.probes:
+            done = 0
+            while done < steps:                  # probes recorded in C, between steps
+                k = steps - done if progress is None else min(steps - done, 1000)
+                arrs, fault = probed(k, self.probes)
+                for p, a in zip(self.probes, arrs):
+                    self._records[p.key].extend(a)
+                if fault is not None:
+                    raise fault
+                done += k
+                if progress is not None:
+                    progress(k)
+            return
         fast = getattr(self.engine, "run", None)
         if fast is not None and not self.probes:
             done = 0

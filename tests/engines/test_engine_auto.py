@@ -25,18 +25,12 @@ def test_auto_order():
     assert auto_engines(1) == ["compiled", "batched"]
     assert auto_engines(LANES_MIN_AGENTS) == ["lanes", "compiled", "batched"]
     assert auto_engines(500, trace=print) == ["reference"]
-    assert auto_engines(500, probed=True) == ["compiled", "batched"]
 
 
-def test_auto_picks_by_agent_count_and_probes():
-    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))      # no probes in the file
+def test_auto_picks_by_agent_count():
+    net = load_network(str(NET))
     assert Simulation(net, agents=LANES_MIN_AGENTS - 1, engine="auto").engine.name == "compiled"
     assert Simulation(net, agents=LANES_MIN_AGENTS, engine="auto").engine.name == "lanes"
-    probed = Simulation(net, agents=LANES_MIN_AGENTS, engine="auto", probes=["Rc.eps"])
-    assert probed.engine.name == "compiled"
-    assert load_network(str(NET)).probes                            # probes in the file
-    assert Simulation(load_network(str(NET)), agents=64, engine="auto").engine.name == \
-        "compiled"
 
 
 def test_a_failing_cxx_build_falls_back(monkeypatch, tmp_path):
@@ -44,8 +38,6 @@ def test_a_failing_cxx_build_falls_back(monkeypatch, tmp_path):
     monkeypatch.setattr(C, "_LIBS", {})
     monkeypatch.setattr(LN.LanesEngine, "flags", ["-x", "c++", "-no-such-flag"] + C.FLAGS)
     net = load_network(str(NET))
-    net.probes.clear()                     # with probes auto would not try lanes at all
-    assert auto_engines(32, probed=False)[0] == "lanes"
     sim = Simulation(net, agents=32, engine="auto")
     assert sim.engine.name == "compiled"
     with pytest.raises(CompilerUnavailable):          # asked for by name: the error

@@ -298,7 +298,7 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     buf = Buf()
     pplans = [PopPlan(k, ps, prof, buf, k in plastic_post) for k, ps in enumerate(pops)]
     T = max(prof.traces, 1)
-    from .cgen_lanes_step import RUNNER, _block, _tables, _transfer
+    from .cgen_lanes_step import RUNNER, _block, _tables, _transfer, probe_rows
     cplans = [ConnPlan(c, cs, buf, pplans[pindex[cs.conn.pre]], pplans[pindex[cs.conn.post]], T)
               for c, cs in enumerate(conns)]
     out = ["#define UCC_VECTOR 1",
@@ -313,4 +313,5 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     out.extend(_transfer(pplans, cplans, S))
     out.extend(_block(net, pplans, cplans, pindex, prof, S, buf))
     out.append(RUNNER)
+    L.probe_rows = probe_rows(pplans)          # for vm.lanes.LanesEngine.run_probed
     return "\n".join(out) + "\n", L

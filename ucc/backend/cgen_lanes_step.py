@@ -329,8 +329,44 @@ def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
     return o
 
 
+RECORD = r"""
+/* probes recorded in C (vm.lanes.LanesEngine.run_probed): per probe a row (kind, off,
+   off1, sent0, sent1, N) and an int32 output (steps, agents, N); kind 0 reads the lane
+   array at off, kind 1 an output port: the payload where it was sent this step, else 0 */
+static const i64 *g_pt = 0; static i64 g_np = 0; static int32_t **g_outs = 0;
+static __attribute__((noinline)) void record(blk_t *b, i64 s) {
+  for (i64 p = 0; p < g_np; p++) {
+    const i64 *r = g_pt + p * 6, N = r[5];
+    const i64 *x = b->L + (r[0] == 1 && b->par ? r[2] : r[1]);
+    const i64 *sn = r[0] == 1 ? b->L + (b->par ? r[4] : r[3]) : 0;
+    int32_t *o = g_outs[p];
+    for (i64 n = 0; n < N; n++) for (i64 l = 0; l < b->nv; l++) {
+      const i64 v = sn && !sn[n * LB + l] ? 0 : x[n * LB + l];
+      o[(s * b->A + b->a0 + l) * N + n] = (int32_t)v;
+    }
+  }
+}
+"""
+
+
+def probe_rows(pplans) -> dict:
+    """(population index, kind, index) -> the record row of a probe (see RECORD); only
+    registers the program names are in the buffer (the others never change)."""
+    rows = {}
+    for pp in pplans:
+        for r, off in pp.reg.items():
+            rows[(pp.k, "reg", r)] = (0, off, 0, 0, 0, pp.N)
+        for q, off in enumerate(pp.acc):
+            rows[(pp.k, "in", q)] = (0, off, 0, 0, 0, pp.N)
+        for q in range(pp.pout):
+            rows[(pp.k, "out", q)] = (1, pp.out[0][q], pp.out[1][q], pp.sent[0][q],
+                                      pp.sent[1][q], pp.N)
+    return rows
+
+
 def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
-    o = _block_struct(pplans, cplans) + _stages(net, pplans, cplans, pindex, prof, S)
+    o = _block_struct(pplans, cplans) + RECORD.split("\n")
+    o += _stages(net, pplans, cplans, pindex, prof, S)
     o += ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "
           "int strict, i64 *faults) {",
           "  blk_t *b = (blk_t *)aligned_alloc(64, (sizeof(blk_t) + 63) / 64 * 64);",
@@ -364,6 +400,7 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
           f"if (b->bad) break; }}" for pp in pplans]
     o.append("    if (b->bad) break;")
     o += [f"    learn{cp.c}(b);" for cp in cplans if cp.plastic]
+    o.append("    if (g_np) record(b, s);")
     o += ["  }",
           "  transfer(P, A, a0, nv, L, 0);",
           "  for (int l = 0; l < nv; l++) for (int x = 0; x < 5; x++) "
@@ -378,6 +415,14 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
 RUNNER = r"""
 /* io: [0] step0, [1] parity, [2] strict, [3] threads, [4] agents, [5] nsteps, [6] skip;
    faults: agents x 5 (step, kind, pop, neuron, addr), kind 0 = none */
+extern "C" int ucc_run(void **P, const i64 *io, i64 *faults);
+extern "C" int ucc_run_probed(void **P, const i64 *io, i64 *faults, const i64 *pt, i64 np,
+                              int32_t **outs) {
+  g_pt = pt; g_np = np; g_outs = outs;
+  const int bad = ucc_run(P, io, faults);
+  g_pt = 0; g_np = 0; g_outs = 0;
+  return bad;
+}
 extern "C" int ucc_run(void **P, const i64 *io, i64 *faults) {
   const i64 A = io[4], nsteps = io[5], nb = (A + LB - 1) / LB;
   const int par = (int)io[1], strict = (int)io[2];
