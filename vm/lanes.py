@@ -1,14 +1,15 @@
-"""The lanes engine: the compiled engine's C, but agents in SIMD lanes (ucc.backend.cgen_lanes).
+"""The lanes engine: the network as C++ with agents in SIMD lanes (ucc.backend.cgen_lanes).
 
 Same contract as :class:`vm.compiled.CompiledEngine` (it reuses its build cache, pointer
-table, parity bookkeeping and fault reporting); only the generated C differs: blocks of
-``cgen_lanes.LB`` agents run in lockstep, one vector operation per instruction, with
-predicated forward branches.  It pays off from a few dozen agents on; with one agent
-15 of 16 lanes idle, so ``ucc run`` picks ``compiled`` there (vm.cli.pick_engine).
+table, parity bookkeeping and fault reporting); only the generated code differs: blocks
+of ``cgen_lanes.LB`` (8) agents run in lockstep, one vector operation per instruction,
+with predicated forward branches.  With one agent 7 of 8 lanes idle, so
+``engine="auto"`` uses it from ``vm.sim.LANES_MIN_AGENTS`` agents on.
 
 Built with ``-O2 -march=native`` by default (the CPU's vector width; the cache key
 holds the CPU's identity), or ``UCC_COPT``.  The skip memos live inside a block's buffer
-for one call, so host writes between calls need no invalidation.
+for one call, so host writes between calls need no invalidation.  Probes are recorded in
+the C++ (:meth:`LanesEngine.run_probed`), so a probed run is one call too.
 """
 from __future__ import annotations
 
