@@ -450,7 +450,11 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
     o.append("  (void)seed;")
     o.append("  for (i64 s = 0; s < nsteps; s++) {")
     o.append("    const i64 step = step0 + s; (void)step;")
-    o.append(f"    int tch[{max(np_, 1)}];")
+    base, nq = [], 0                     # per-port touch flags: tq[base[k] + port]
+    for ps in pops:
+        base.append(nq)
+        nq += ps.acc.shape[0]
+    o.append(f"    int tch[{max(np_, 1)}]; uint8_t tq[{max(nq, 1)}]; memset(tq, 0, sizeof tq);")
     o.append("    par ^= 1;")
     # begin_step: clear the new 'sent' buffer; zero accumulators that may hold values
     for k, ps in enumerate(pops):
@@ -471,7 +475,7 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         o.append(f"      if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{p['pending']}]; "
                  f"for (int q = 0; q < {pin}; q++) for (i64 n = 0; n < N; n++) {{ "
                  f"i64 v = pend[q * AN + a * N + n]; if (v) {{ acc[q * AN + a * N + n] += v; "
-                 f"pend[q * AN + a * N + n] = 0; tch[{k}] = 1; }} }} }}")
+                 f"pend[q * AN + a * N + n] = 0; tch[{k}] = 1; tq[{base[k]} + q] = 1; }} }} }}")
         o.append("      (void)AN;")
         o.append("    }")
     for inj in injs:
@@ -491,7 +495,7 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                 if n < 0:
                     raise CodegenError("injection neuron out of range")
                 o.append(f"      acc[{port} * AN + a * {N} + {n}] += {_int(inj.value)};")
-        o.append(f"      tch[{k}] = 1; }}")
+        o.append(f"      tch[{k}] = 1; tq[{base[k] + port}] = 1; }}")
     # deliver
     for c, cs in enumerate(conns):
         cn = cs.conn
@@ -513,9 +517,9 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                  f"if (!ds[i]) continue; i64 pay = dp[i]; if (!pay) continue;")
         o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) "
                  f"acc[c{c}_post[s2]] += W[c{c}_flat[s2]] * pay;")
-        o.append(f"        tch[{k2}] = 1; }}")
+        o.append(f"        tch[{k2}] = 1; tq[{base[k2] + int(cn.post_port)}] = 1; }}")
         o.append("    }")
-    # bound the sums once per accumulator
+    # bound the sums once per accumulator (a port nothing reached is zero: nothing to do)
     plo, phi = prof.payload_range
     sat = prof.accumulator == "saturate"
     for k, ps in enumerate(pops):
@@ -528,7 +532,8 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                  f"({_int(plo)});")
         o.append(f"    if (tch[{k}]) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
                  f"i64 *cl = (i64 *)P[{p['acc_clips']}]; const i64 AN = A * {N};")
-        o.append(f"      for (int q = 0; q < {pin}; q++) {{ i64 *x = acc + q * AN + a * {N}, c = 0; "
+        o.append(f"      for (int q = 0; q < {pin}; q++) {{ if (!tq[{base[k]} + q]) continue; "
+                 f"i64 *x = acc + q * AN + a * {N}, c = 0; "
                  f"for (int n = 0; n < {N}; n++) {{ i64 v = x[n]; {b} c += r != v; x[n] = r; }} "
                  f"cl[q * A + a] += c; }}")
         o.append(f"      ((uint8_t *)P[{p['dirty']}])[a] = 1; }}")
