@@ -2,6 +2,7 @@
 compiler that fails is a fallback, never a traceback."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +12,9 @@ import vm.lanes as LN
 from vm import Simulation, load_network
 from vm.compiled import CompilerUnavailable, compiler
 from vm.sim import LANES_MIN_AGENTS, auto_engines
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "vm"))
+from vmbuild import lanes_available  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 NET = ROOT / "programs" / "ring_relay.yaml"
@@ -27,6 +31,7 @@ def test_auto_order():
     assert auto_engines(500, trace=print) == ["reference"]
 
 
+@pytest.mark.skipif(not lanes_available(), reason="no C++ compiler for the lanes engine")
 def test_auto_picks_by_agent_count():
     net = load_network(str(NET))
     assert Simulation(net, agents=LANES_MIN_AGENTS - 1, engine="auto").engine.name == "compiled"

@@ -24,7 +24,6 @@ sys.path.insert(0, str(ROOT / "tests" / "engines"))
 from ucc.backend.cgen_lanes import LB  # noqa: E402
 from ucc.isa.table import MNEMONICS  # noqa: E402
 from vm import Simulation, VMFault, load_network  # noqa: E402
-from vm.compiled import CompilerUnavailable  # noqa: E402
 
 import test_vm_diff as D  # noqa: E402
 import vmbuild  # noqa: E402
@@ -34,15 +33,7 @@ LO, HI = P.state_range
 AGENTS = [1, 3, LB, LB + 1, 2 * LB + 1]          # one block, partial, several blocks
 
 
-def _compiler_works() -> bool:
-    try:
-        Simulation(D.build([("end",)], [[0]] * D.NREGS, 1, None), engine="lanes")
-    except CompilerUnavailable:              # pragma: no cover
-        return False
-    return True
-
-
-if not _compiler_works():                    # pragma: no cover
+if not vmbuild.lanes_available():            # pragma: no cover
     pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)
 
 

@@ -15,12 +15,10 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
 import test_vm_diff as D  # noqa: E402
-from vm.compiled import CompilerUnavailable, compiler  # noqa: E402
+from vmbuild import lanes_available  # noqa: E402
 
-try:
-    compiler()
-except CompilerUnavailable:              # pragma: no cover
-    pytest.skip("no C compiler", allow_module_level=True)
+if not lanes_available():                    # pragma: no cover
+    pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)
 
 # r1 <- input a; a neuron with a non-zero input spikes on q (x0 of the plastic
 # connection) and sets its trace y1 to the input; the last register differs per agent

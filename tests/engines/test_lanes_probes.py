@@ -15,12 +15,10 @@ sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
 import test_vm_diff as D  # noqa: E402
 from vm import Simulation, VMFault, load_network  # noqa: E402
-from vm.compiled import CompilerUnavailable, compiler  # noqa: E402
+from vmbuild import lanes_available  # noqa: E402
 
-try:
-    compiler()
-except CompilerUnavailable:              # pragma: no cover
-    pytest.skip("no C compiler", allow_module_level=True)
+if not lanes_available():                    # pragma: no cover
+    pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)
 
 QLEARN = ["Rc.eps", "Op.qout", "Ip.theta", "Up.du", "Cp.action", "Wu.y"]
 

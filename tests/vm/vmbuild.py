@@ -105,3 +105,16 @@ def run_engines(net, steps, injections=None, strict=False, agents=2, seed=11,
             fault = f.key()
         out.append((snaps, fault))
     return out
+
+
+def lanes_available() -> bool:
+    """Whether the lanes engine builds here (it needs a C++ compiler, `cc -x c++`)."""
+    from vm import Simulation
+    from vm.compiled import CompilerUnavailable
+    net = network()
+    add_pop(net, "X", obj("nop", [("end",)]), 1)
+    try:
+        Simulation(net, engine="lanes")
+    except CompilerUnavailable:
+        return False
+    return True
