@@ -178,14 +178,41 @@ def _bound_policy(policy: str, K: K) -> tuple[str, bool]:
     return wrap, policy == "wrap"
 
 
+def template(op) -> tuple[str, object]:
+    """(class, C template) of a decoded instruction; both C engines take it from here."""
+    kind, tpl = TEMPLATES.get(op.ins.mnemonic, (None, None))
+    if kind is None or kind != op.klass:
+        raise CodegenError(f"no C template for '{op.ins.mnemonic}'")
+    return kind, tpl
+
+
+def trace_index(op, traces: int) -> int:
+    """The trace array a 'trace yK' writes (y0 reads as the last trace, as numpy
+    indexes)."""
+    idx = int(op.port) - 1
+    if idx < -traces or idx >= traces:
+        raise CodegenError(f"word {int(op.addr)}: trace y{op.port} does not exist")
+    return idx % traces
+
+
+def injection_neurons(inj, size: int, ports: int) -> list[int]:
+    """The neurons a network-file injection reaches (all of them when it names none)."""
+    if not 0 <= int(inj.port) < ports:
+        raise CodegenError("injection port out of range")
+    if inj.neurons is None:
+        return list(range(size))
+    ns = sorted({int(x) % size if -size <= int(x) < size else -1 for x in inj.neurons})
+    if ns and ns[0] < 0:
+        raise CodegenError("injection neuron out of range")
+    return ns
+
+
 def _emit_op(op, k: int, nops: int, prof, Kc: K, track: bool, out: list[str]) -> None:
     nregs = prof.registers
     for f in ("rd", "ra", "rb"):
         if not 0 <= getattr(op, f) < nregs:
             raise CodegenError(f"word {op.addr}: register {getattr(op, f)} out of range")
-    kind, tpl = TEMPLATES.get(op.ins.mnemonic, (None, None))
-    if kind is None or kind != op.klass:
-        raise CodegenError(f"no C template for '{op.ins.mnemonic}'")
+    kind, tpl = template(op)
     a, b, i = f"r{op.ra}", f"r{op.rb}", int(op.imm)
     addr = int(op.addr)
     out.append(f"L{addr}:")
@@ -214,11 +241,7 @@ def _emit_op(op, k: int, nops: int, prof, Kc: K, track: bool, out: list[str]) ->
                    f"{_int(phi)} : v; out[{int(op.port)} * AN + lane] = v; "
                    f"sent[{int(op.port)} * AN + lane] = 1; snd = 1; }}")
     elif kind == TRACE:
-        T = max(prof.traces, 1)
-        idx = int(op.port) - 1
-        if idx < -T or idx >= T:
-            raise CodegenError(f"word {addr}: trace y{op.port} does not exist")
-        idx %= T                          # y0 reads as the last trace, as numpy indexes
+        idx = trace_index(op, max(prof.traces, 1))
         lo, hi = prof.trace_range
         out.append(f"  {{ i64 v = {a}; v = v < {_int(lo)} ? {_int(lo)} : v > {_int(hi)} ? "
                    f"{_int(hi)} : v; if (v != {a}) {{ trc[{idx} * A + a]++; chg = 1; }} "
@@ -287,11 +310,12 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
     out.append("    i64 lane = a * N + n;")
     if track:
         out.append("    i64 cyc = 0;")
+    temps = written_before_read(ops)        # temporaries cannot keep a population awake
     g = _gate_prefix(ops, prof)
     if g is not None:
         # 'rdin rX, gate; bz rX, <end>': with a zero gate the lane only sets rX = 0
         x, port = g
-        mark = "" if x in written_before_read(ops) else " chg = 1;"
+        mark = "" if x in temps else " chg = 1;"
         out.append(f"    if (acc[{port} * AN + lane] == 0) {{ if (regs[{x} * AN + lane] != 0) "
                    f"{{ regs[{x} * AN + lane] = 0;{mark} }} continue; }}")
     for r in used:
@@ -301,7 +325,6 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
         _emit_op(op, k, len(ops), prof, Kc, track, body)
     out.extend("    " + line for line in body)
     out.append("    Lend:")
-    temps = written_before_read(ops)        # they cannot keep a population awake
     for r in written:
         if r in temps:
             out.append(f"    regs[{r} * AN + lane] = r{r};")
@@ -483,17 +506,14 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         p = S[("pop", k)]
         N = int(pops[k].pop.size)
         port = int(inj.port)
-        if not 0 <= port < pops[k].acc.shape[0]:
-            raise CodegenError("injection port out of range")
+        ns = injection_neurons(inj, N, pops[k].acc.shape[0])
         o.append(f"    if (step == {_int(inj.step)}) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
                  f"i64 AN = A * {N};")
         if inj.neurons is None:
             o.append(f"      for (i64 n = 0; n < {N}; n++) acc[{port} * AN + a * {N} + n] += "
                      f"{_int(inj.value)};")
         else:
-            for n in sorted({int(x) % N if -N <= int(x) < N else -1 for x in inj.neurons}):
-                if n < 0:
-                    raise CodegenError("injection neuron out of range")
+            for n in ns:
                 o.append(f"      acc[{port} * AN + a * {N} + {n}] += {_int(inj.value)};")
         o.append(f"      tch[{k}] = 1; tq[{base[k] + port}] = 1; }}")
     # deliver

@@ -35,8 +35,8 @@ from __future__ import annotations
 
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
-from .cgen import (HEADER, TEMPLATES, CodegenError, K, Layout, _bound_policy, _gate_prefix,
-                   _int, written_before_read)
+from .cgen import (HEADER, CodegenError, K, Layout, _bound_policy, _gate_prefix, _int,
+                   template, trace_index, written_before_read)
 
 LB = 8                                    # agents per block (lanes): one 512-bit vector
 
@@ -155,9 +155,7 @@ def _clip(v: str, lo: int, hi: int) -> str:
 
 def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) -> None:
     """One instruction on all lanes: V values, m the active lanes (-1 / 0)."""
-    kind, tpl = TEMPLATES.get(op.ins.mnemonic, (None, None))
-    if kind is None or kind != op.klass:
-        raise CodegenError(f"no C template for '{op.ins.mnemonic}'")
+    kind, tpl = template(op)
     addr = int(op.addr)
     if track:
         o.append(f"  cyc += m & {int(op.cycles)}; {{ const V e = m & (cyc > "
@@ -188,11 +186,7 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
                  f"ST(OUT{q}, m ? w : LD(OUT{q})); ST(SNT{q}, LD(SNT{q}) | (m & 1)); "
                  f"snd |= ANY(m); }}")
     elif kind == TRACE:
-        T = pp.T
-        idx = int(op.port) - 1
-        if idx < -T or idx >= T:
-            raise CodegenError(f"word {addr}: trace y{op.port} does not exist")
-        idx %= T                          # y0 reads as the last trace, as numpy indexes
+        idx = trace_index(op, pp.T)
         lo, hi = prof.trace_range
         o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', lo, hi)}; "
                  f"const V old = LD(Y{idx}), c = m & (w != v); ST(YC{idx}, LD(YC{idx}) - c); "
@@ -224,11 +218,12 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
             o.append(f"  i64 *YB{t} = L + {pp.tr[t]}, *YC{t} = L + {pp.trc[t]}; (void)YB{t}; "
                      f"(void)YC{t};")
     o.append(f"  for (int n = 0; n < {N}; n++) {{")
+    temps = written_before_read(ops)        # temporaries cannot keep a population awake
     g = _gate_prefix(ops, prof)
     if g is not None:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
         x, port = g
-        mark = "" if x in written_before_read(ops) else " chg |= ANY(nw != old);"
+        mark = "" if x in temps else " chg |= ANY(nw != old);"
         o.append(f"    if (!ANY(LD(ACC{port} + n * LB) & VALID)) {{ i64 *px = R{x} + n * LB; "
                  f"const V old = LD(px), nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
     for r in pp.used:
@@ -257,7 +252,6 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     # a run changed something: a state register, counter, trace or send.  Temporaries
     # (written before read on every path) do not count: a second run without input from
     # the same state registers computes the same temporaries (docs/engines.md).
-    temps = written_before_read(ops)
     for r in written:
         if r in temps:
             o.append(f"    ST(R{r} + n * LB, r{r});")

@@ -5,7 +5,8 @@ deliver, bound, every population, learning).  Each stage is a function of its ow
 the compiler's time stays linear in the size of the network."""
 from __future__ import annotations
 
-from .cgen import CodegenError, _carray, _csr, _int, rule_inputs, rule_total
+from .cgen import (CodegenError, _carray, _csr, _int, injection_neurons, rule_inputs,
+                   rule_total)
 from .cgen_lanes import LB, Buf, ConnPlan, PopPlan, _clip
 
 # kinds of rows in the transfer table: (X, A, N) int64, (X, A, N) bool, (X, A) int64,
@@ -73,7 +74,7 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
     if not (0 <= pq < pre.pout and 0 <= qq < post.pin):
         raise CodegenError("connection port out of range")
     npre = int(cn.mask.any(axis=0).sum())
-    o = [f"    if (sd[{pre.k}][par ^ 1]) {{ /* conn {c} */",
+    o = [f"    {{ /* conn {c} (the step loop checked that the sender spiked) */",
          f"      const i64 *DS = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}), "
          f"*DP = L + (par ? {pre.out[0][pq]} : {pre.out[1][pq]});",
          f"      i64 *AC = L + {post.acc[qq]};"]
@@ -101,7 +102,7 @@ def _bound_acc(pp: PopPlan, prof) -> list[str]:
     else:
         b = (f"const V r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)}) + "
              f"({_int(plo)});")
-    o = [f"    if (tch[{pp.k}]) {{"]
+    o = ["    {                    /* the step loop checked that input arrived */"]
     for q in range(pp.pin):
         o.append(f"      {{ i64 *x = L + {pp.acc[q]}; V cl = LD(L + {pp.accc[q]}); "
                  f"for (int n = 0; n < {pp.N}; n++) {{ const V v = LD(x + n * LB); {b} "
@@ -295,7 +296,6 @@ def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
         o.extend(_bound_acc(pp, prof))
         o.append("}")
         o.append(f"STAGE run{k}(blk_t *b) {{ BLK")
-        o.append(f"  if (g_skip && !tch[{k}] && b->idle[{k}]) return;")
         o.append("  int snd = 0, chg = 0;")
         o.append(f"  pop{k}(L, VALID, step, par, b->strict, b->F, &b->bad, &snd, &chg);")
         o.append(f"  if (snd) sd[{k}][par] = 1;")
@@ -305,14 +305,7 @@ def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
     for inj in sorted(net.injects, key=lambda x: x.step):
         pp = pplans[pindex[inj.pop]]
         port = int(inj.port)
-        if not 0 <= port < pp.pin:
-            raise CodegenError("injection port out of range")
-        if inj.neurons is None:
-            ns = list(range(pp.N))
-        else:
-            ns = sorted({int(x) % pp.N if -pp.N <= int(x) < pp.N else -1 for x in inj.neurons})
-            if ns and ns[0] < 0:
-                raise CodegenError("injection neuron out of range")
+        ns = injection_neurons(inj, pp.N, pp.pin)
         o.append(f"  if (step == {_int(inj.step)}) {{ "
                  + "".join(f"for (int l = 0; l < nv; l++) L[{pp.acc[port]} + {n} * LB + l] += "
                            f"{_int(inj.value)}; " for n in ns)
