@@ -33,6 +33,12 @@ class LanesEngine(CompiledEngine):
     codegen = staticmethod(cgen_lanes.generate)
     flags = LANE_FLAGS
 
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        fn = self.lib.ucc_run_probed
+        fn.restype = ctypes.c_int
+        fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int64, ctypes.c_void_p]
+
     def run_probed(self, steps: int, probes) -> tuple[list[np.ndarray], VMFault | None]:
         """Run ``steps`` steps in one call, recording each probe after every step in C
         (a probed run otherwise steps one call per step: a gather and scatter of every
@@ -41,7 +47,7 @@ class LanesEngine(CompiledEngine):
         st = self.st
         A = st.agents
         index = {ps.pop.name: k for k, ps in enumerate(self.pops)}
-        rows, outs, consts = [], [], []
+        rows, outs, arrays = [], [], []
         for p in probes:
             k = index[p.pop]
             ps = self.pops[k]
@@ -52,19 +58,16 @@ class LanesEngine(CompiledEngine):
             else:
                 rows.append(row)
                 outs.append(arr)
-            consts.append(arr)
+            arrays.append(arr)
         table = np.array(rows or [(0,) * 6], np.int64)
         ptrs = (ctypes.POINTER(ctypes.c_int32) * max(len(outs), 1))(
             *[a.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)) for a in outs])
-        lib = self.lib
-        lib.ucc_run_probed.restype = ctypes.c_int
-        lib.ucc_run_probed.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int64, ctypes.c_void_p]
         start = st.step
         try:
-            self._call(steps, lambda io: lib.ucc_run_probed(
+            self._call(steps, lambda io: self.lib.ucc_run_probed(
                 self.ptrs, io.ctypes.data, self.faults.ctypes.data, table.ctypes.data,
                 len(rows), ctypes.cast(ptrs, ctypes.c_void_p)))
         except VMFault as f:
             done = f.step - start          # steps before the faulting one are complete
-            return [a[:done] for a in consts], f
-        return consts, None
+            return [a[:done] for a in arrays], f
+        return arrays, None

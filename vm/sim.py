@@ -91,26 +91,22 @@ class Simulation:
 
     def run(self, steps: int, progress=None) -> None:
         """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step."""
-        probed = getattr(self.engine, "run_probed", None)
-        if probed is not None and self.probes:
+        # in C, without Python between steps: probes are recorded there (lanes), or
+        # there are none; otherwise one step at a time, reading the probes after each
+        probed = getattr(self.engine, "run_probed", None) if self.probes else None
+        fast = None if self.probes else getattr(self.engine, "run", None)
+        if probed is not None or fast is not None:
             done = 0
-            while done < steps:                  # probes recorded in C, between steps
+            while done < steps:
                 k = steps - done if progress is None else min(steps - done, 1000)
-                arrs, fault = probed(k, self.probes)
-                for p, a in zip(self.probes, arrs):
-                    self._records[p.key].extend(a)
-                if fault is not None:
-                    raise fault
-                done += k
-                if progress is not None:
-                    progress(k)
-            return
-        fast = getattr(self.engine, "run", None)
-        if fast is not None and not self.probes:
-            done = 0
-            while done < steps:                  # in C, without Python between steps
-                k = steps - done if progress is None else min(steps - done, 1000)
-                fast(k)
+                if probed is None:
+                    fast(k)
+                else:
+                    arrs, fault = probed(k, self.probes)
+                    for p, a in zip(self.probes, arrs):
+                        self._records[p.key].extend(a)
+                    if fault is not None:
+                        raise fault
                 done += k
                 if progress is not None:
                     progress(k)
