@@ -83,7 +83,10 @@ def main() -> None:
     ap.add_argument("--updates", type=int, default=300, help="updates for the batched run")
     ap.add_argument("--repeat", type=int, default=3, help="best of this many runs per figure")
     args = ap.parse_args()
-    best = lambda f: min(f() for _ in range(max(1, args.repeat)))   # noqa: E731
+
+    def best(f):
+        return min(f() for _ in range(max(1, args.repeat)))
+
     net = str(ROOT / "programs" / "qlearn.yaml")
     print(f"machine: {os.cpu_count()} cores; load {os.getloadavg()[0]:.2f}")
     base = -best(lambda: -plain_learner())

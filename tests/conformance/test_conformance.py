@@ -51,15 +51,21 @@ def test_conformance(mn, engine):
                   [(f"c{k}", mn, k, c) for k, c in enumerate(cases)])
 
 
-def run_and_check(sim, todo):
+def load_cases(sim, todo):
     """Set each case's registers and inputs in its population (name, mnemonic, case
-    number, case), run one step, and check registers, spikes, traces and overflows."""
+    number, case), for every agent."""
     for name, mn, k, c in todo:
         for r, v in enumerate(c["regs"]):
             sim.set(name, f"r{r}", v)
         for p, v in enumerate(c["inputs"]):
             if v:
                 sim.inject(name, f"in{p}", v)
+
+
+def run_and_check(sim, todo):
+    """Load the cases (load_cases), run one step, and check registers, spikes, traces and
+    overflows."""
+    load_cases(sim, todo)
     sim.step()
     for name, mn, k, c in todo:
         ps = sim.state.pops[name]

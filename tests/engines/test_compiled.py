@@ -44,13 +44,7 @@ def run_engines(net, steps, injections=None, strict=False, agents=2, seed=11,
 # ------------------------------------------------------------------ random programs
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(prog=D.programs(),
-       regs=st.lists(st.lists(D.small, min_size=D.SIZE, max_size=D.SIZE), min_size=D.NREGS,
-                     max_size=D.NREGS),
-       inj=st.lists(st.lists(st.tuples(st.sampled_from(["a", "b"]), D.values), max_size=2),
-                    min_size=4, max_size=4),
-       learn=st.one_of(st.none(), st.tuples(D.rules("t"), D.rules("w"),
-                                            st.sampled_from(["nearest", "stochastic"]))),
-       strict=st.booleans())
+       regs=D.REGS, inj=D.INJECTIONS, learn=D.LEARN, strict=st.booleans())
 def test_random_programs_agree_with_reference(prog, regs, inj, learn, strict):
     net = D.build(prog, regs, D.SIZE, learn)
     D.assert_same(*run_engines(net, 4, inj, strict=strict))

@@ -70,13 +70,7 @@ def fault_of(sim, steps, one_call=False):
 # ------------------------------------------------------------------ random programs
 @settings(max_examples=14, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(prog=D.programs(),
-       regs=st.lists(st.lists(D.small, min_size=D.SIZE, max_size=D.SIZE), min_size=D.NREGS,
-                     max_size=D.NREGS),
-       inj=st.lists(st.lists(st.tuples(st.sampled_from(["a", "b"]), D.values), max_size=2),
-                    min_size=4, max_size=4),
-       learn=st.one_of(st.none(), st.tuples(D.rules("t"), D.rules("w"),
-                                            st.sampled_from(["nearest", "stochastic"]))),
-       strict=st.booleans(),
+       regs=D.REGS, inj=D.INJECTIONS, learn=D.LEARN, strict=st.booleans(),
        agents=st.sampled_from(AGENTS))
 # a stochastic rule with unchanged inputs: its random bits still change every step
 @example(prog=[("add", 0, 0, 0)], regs=[[0, 0, 0]] * 6, inj=[[], [], [], []],
@@ -319,12 +313,7 @@ def test_conformance_cases(k):
     # the same cases in every lane of a partial second block, vs the reference
     sims = [Simulation(net, agents=LB + 3, engine=e) for e in ("reference", "lanes")]
     for sim in sims:
-        for name, mn, _, c in todo:
-            for r, v in enumerate(c["regs"]):
-                sim.set(name, f"r{r}", v)
-            for p, v in enumerate(c["inputs"]):
-                if v:
-                    sim.inject(name, f"in{p}", v)
+        T.load_cases(sim, todo)
         sim.step()
     same_now(*sims)
     for name, mn, _, c in todo:

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "vm"))
@@ -68,11 +67,7 @@ def test_learning_shortcuts_agree_with_reference(rule):
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(prog=D.programs(),
-       regs=st.lists(st.lists(D.small, min_size=D.SIZE, max_size=D.SIZE), min_size=D.NREGS,
-                     max_size=D.NREGS),
-       value=D.values,
-       learn=st.one_of(st.none(), st.tuples(D.rules("t"), D.rules("w"),
-                                            st.sampled_from(["nearest", "stochastic"]))))
+       regs=D.REGS, value=D.values, learn=D.LEARN)
 def test_random_programs_in_one_call_agree(prog, regs, value, learn):
     # several steps per call: idle skipping (and its temporaries) and the learning memos
     # act across steps, which step-by-step comparisons never see

@@ -90,14 +90,18 @@ def assert_same(a, b):
             np.testing.assert_array_equal(x[k], y[k], err_msg=f"step {step}: {k}")
 
 
+# the random networks' other inputs, shared by every engine's differential tests:
+# initial registers, per-step injections, and no learning or a random (t, w) rule pair
+REGS = st.lists(st.lists(small, min_size=SIZE, max_size=SIZE), min_size=NREGS,
+                max_size=NREGS)
+INJECTIONS = st.lists(st.lists(st.tuples(st.sampled_from(["a", "b"]), values), max_size=2),
+                      min_size=4, max_size=4)
+LEARN = st.one_of(st.none(), st.tuples(rules("t"), rules("w"),
+                                       st.sampled_from(["nearest", "stochastic"])))
+
+
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(prog=programs(), regs=st.lists(st.lists(small, min_size=SIZE, max_size=SIZE), min_size=NREGS,
-                     max_size=NREGS),
-       inj=st.lists(st.lists(st.tuples(st.sampled_from(["a", "b"]), values), max_size=2),
-                    min_size=4, max_size=4),
-       learn=st.one_of(st.none(), st.tuples(rules("t"), rules("w"),
-                                            st.sampled_from(["nearest", "stochastic"]))),
-       strict=st.booleans())
+@given(prog=programs(), regs=REGS, inj=INJECTIONS, learn=LEARN, strict=st.booleans())
 # found by hypothesis: the batched engine skipped a stochastic rule whose inputs had
 # not changed, but its random bits change every step
 @example(prog=[("add", 0, 0, 0)], regs=[[0, 0, 0]] * 6, inj=[[], [], [], []],

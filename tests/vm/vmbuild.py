@@ -1,6 +1,8 @@
 """Hand-built objects and networks for VM tests (no front end needed)."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ucc.backend.assemble import assemble
@@ -107,6 +109,7 @@ def run_engines(net, steps, injections=None, strict=False, agents=2, seed=11,
     return out
 
 
+@functools.cache
 def lanes_available() -> bool:
     """Whether the lanes engine builds here (it needs a C++ compiler, `cc -x c++`)."""
     from vm import Simulation
