@@ -2,9 +2,14 @@
 
 Same contract as :class:`vm.compiled.CompiledEngine` (it reuses its build cache, pointer
 table, parity bookkeeping and fault reporting); only the generated code differs: blocks
-of ``cgen_lanes.LB`` (8) agents run in lockstep, one vector operation per instruction,
-with predicated forward branches.  With one agent 7 of 8 lanes idle, so
-``engine="auto"`` uses it from ``vm.sim.LANES_MIN_AGENTS`` agents on.
+of agents run in lockstep, one vector operation per instruction, with predicated
+forward branches.  Lanes are int32 (16 agents per 512-bit vector) where the profile's
+widths allow it, else int64 (8 agents); ``UCC_LANES=64`` forces int64 lanes.  An int32
+library first checks that every register, trace, weight, tag and payload of the State
+lies in its range (only host writes can break that); when one does not, that call runs
+on the int64 library instead (built on first need), so results never depend on it.
+With one agent most lanes idle, so ``engine="auto"`` uses it from
+``vm.sim.LANES_MIN_AGENTS`` agents on.
 
 Built with ``-O2 -march=native`` by default (the CPU's vector width; the cache key
 holds the CPU's identity), or ``UCC_COPT``.  The skip memos live inside a block's buffer
@@ -20,24 +25,62 @@ import numpy as np
 
 from ucc.backend import cgen_lanes
 
-from .compiled import FLAGS, CompiledEngine
+from .compiled import FLAGS, CompiledEngine, build
 from .faults import VMFault
 
 # C++ for the vector extensions' ?:, without exceptions or RTTI (no C++ runtime needed)
 LANE_FLAGS = ["-x", "c++", "-fno-exceptions", "-fno-rtti"] + (
     FLAGS if os.environ.get("UCC_COPT") else ["-O2", "-march=native"] + FLAGS[1:])
+OUT_OF_RANGE = 3           # ucc_run of int32 lanes: a State value does not fit them
+
+
+def lane_bits(profile) -> int:
+    """32 (int32 lanes) unless ``UCC_LANES=64`` or the profile's widths need int64."""
+    if os.environ.get("UCC_LANES") == "64" or not cgen_lanes.fits32(profile):
+        return 64
+    return 32
 
 
 class LanesEngine(CompiledEngine):
     name = "lanes"
-    codegen = staticmethod(cgen_lanes.generate)
     flags = LANE_FLAGS
 
-    def __init__(self, *args, **kw):
-        super().__init__(*args, **kw)
-        fn = self.lib.ucc_run_probed
+    def __init__(self, state, *args, **kw):
+        self.bits = lane_bits(state.net.profile)
+        self.codegen = lambda net, pops, conns: cgen_lanes.generate(net, pops, conns,
+                                                                    self.bits)
+        super().__init__(state, *args, **kw)
+        self.libs = {self.bits: (self.lib, self.layout)}
+        self._declare(self.lib)
+
+    @staticmethod
+    def _declare(lib) -> None:
+        fn = lib.ucc_run_probed
         fn.restype = ctypes.c_int
         fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int64, ctypes.c_void_p]
+
+    def _wide(self):
+        """The int64 library and its layout (same pointer table), built on first need."""
+        if 64 not in self.libs:
+            src, layout = cgen_lanes.generate(self.st.net, self.pops, self.conns, 64)
+            lib, _ = build(src, self.flags)
+            self._declare(lib)
+            self.libs[64] = (lib, layout)
+        return self.libs[64]
+
+    def _entry(self, io, call) -> int:
+        """``call(lib, layout, io)`` on the int32 library, or on the int64 one when the
+        int32 library refused the State (it returns before running anything)."""
+        lib, layout = self.libs[self.bits]
+        bad = call(lib, layout, io)
+        if bad == OUT_OF_RANGE and self.bits == 32:
+            lib, layout = self._wide()
+            bad = call(lib, layout, io)
+        return bad
+
+    def run(self, steps: int) -> None:
+        self._call(steps, lambda io: self._entry(io, lambda lib, layout, io: lib.ucc_run(
+            self.ptrs, io.ctypes.data, self.faults.ctypes.data)))
 
     def run_probed(self, steps: int, probes) -> tuple[list[np.ndarray], VMFault | None]:
         """Run ``steps`` steps in one call, recording each probe after every step in C
@@ -47,26 +90,32 @@ class LanesEngine(CompiledEngine):
         st = self.st
         A = st.agents
         index = {ps.pop.name: k for k, ps in enumerate(self.pops)}
-        rows, outs, arrays = [], [], []
+        picks, arrays = [], []
         for p in probes:
             k = index[p.pop]
-            ps = self.pops[k]
-            arr = np.zeros((steps, A, ps.pop.size), np.int32)
-            row = self.layout.probe_rows.get((k, p.kind, p.index))
-            if row is None:            # a register no instruction names: it never changes
-                arr[:] = ps.regs[p.index].astype(np.int32)
-            else:
-                rows.append(row)
-                outs.append(arr)
+            arr = np.zeros((steps, A, self.pops[k].pop.size), np.int32)
+            picks.append((k, p, arr))
             arrays.append(arr)
-        table = np.array(rows or [(0,) * 6], np.int64)
-        ptrs = (ctypes.POINTER(ctypes.c_int32) * max(len(outs), 1))(
-            *[a.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)) for a in outs])
+
+        def call(lib, layout, io):
+            rows, outs = [], []
+            for k, p, arr in picks:
+                row = layout.probe_rows.get((k, p.kind, p.index))
+                if row is None:        # a register no instruction names: it never changes
+                    arr[:] = self.pops[k].regs[p.index].astype(np.int32)
+                else:
+                    rows.append(row)
+                    outs.append(arr)
+            table = np.array(rows or [(0,) * 6], np.int64)
+            ptrs = (ctypes.POINTER(ctypes.c_int32) * max(len(outs), 1))(
+                *[a.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)) for a in outs])
+            return lib.ucc_run_probed(self.ptrs, io.ctypes.data, self.faults.ctypes.data,
+                                      table.ctypes.data, len(rows),
+                                      ctypes.cast(ptrs, ctypes.c_void_p))
+
         start = st.step
         try:
-            self._call(steps, lambda io: self.lib.ucc_run_probed(
-                self.ptrs, io.ctypes.data, self.faults.ctypes.data, table.ctypes.data,
-                len(rows), ctypes.cast(ptrs, ctypes.c_void_p)))
+            self._call(steps, lambda io: self._entry(io, call))
         except VMFault as f:
             done = f.step - start          # steps before the faulting one are complete
             return [a[:done] for a in arrays], f

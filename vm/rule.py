@@ -67,6 +67,17 @@ class Rule:
     def variables(self) -> set[str]:
         return {v for t in self.terms for v in t.vars}
 
+    def worst_total(self, profile: Profile) -> int:
+        """The largest magnitude of the exact sum of products scaled by 2^D."""
+        d = self.denominator_bits
+        worst = 0
+        for t in self.terms:
+            m = abs(t.coef * (1 << d))
+            for v in t.vars:
+                m *= var_bound(v, profile)
+            worst += int(m)
+        return worst
+
 
 def variable_names(profile: Profile) -> list[str]:
     return ["x0", "t", "w"] + [f"y{k}" for k in range(1, profile.traces + 1)] + \
@@ -180,14 +191,7 @@ def parse_rule(text: str, profile: Profile, span_of=None) -> Rule:
     terms = tuple(Term(c, v) for v, c in sorted(acc.items()) if c != 0)
     rule = Rule(TARGETS[tname], terms, text)
     # exactness: the batched engine evaluates sum(coef * 2^D * prod(vars)) in int64
-    d = rule.denominator_bits
-    worst = 0
-    for t in rule.terms:
-        m = abs(t.coef * (1 << d))
-        for v in t.vars:
-            m *= var_bound(v, profile)
-        worst += m
-    if worst >= (1 << 60):
+    if rule.worst_total(profile) >= (1 << 60):
         raise fail("the rule's products are too large to evaluate exactly", 0,
                    "use fewer factors or smaller coefficients")
     return rule

@@ -1,10 +1,15 @@
 """C++ code generation for the ``lanes`` VM engine (vm/lanes.py): agents in SIMD lanes.
 
 The ``compiled`` engine (ucc.backend.cgen) runs one agent at a time.  This generator
-runs a *block* of :data:`LB` agents in lockstep: every register, port, trace and weight
-of the block is a vector ``V`` of LB int64 (GCC's vector extensions, compiled as C++ so
-that ``c ? a : b`` works on vectors), and every decoded instruction is one vector
-operation.  The instruction's expression is the compiled engine's: both take it from
+runs a *block* of agents in lockstep: every register, port, trace and weight of the
+block is a vector ``V`` with one lane per agent (GCC's vector extensions, compiled as C++
+so that ``c ? a : b`` works on vectors), and every decoded instruction is one vector
+operation.  Two widths (:class:`Width`): lanes of int32, 16 agents per 512-bit vector
+(the default), or of int64, 8 agents.  With int32 lanes an instruction runs natively
+only when :func:`native32` proves that every intermediate of its template fits int32
+for any operands in the state range; the others (multiplies, wide shifts) widen their
+operands to int64 (``VW``), compute exactly as the int64 lanes do, and narrow the bounded
+result.  Accumulators and event counters are int64 in both widths.  The instruction's expression is the compiled engine's: both take it from
 :data:`ucc.backend.cgen.TEMPLATES` and bound it with :func:`ucc.backend.cgen._bound_policy`
 (the two macros the templates use, SHL and BOOL, have a scalar and a vector definition),
 so there is one table of instruction semantics.
@@ -37,42 +42,55 @@ from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .cgen import (HEADER, CodegenError, K, Layout, _bound_policy, _gate_prefix, _int,
                    template, trace_index, written_before_read)
+from .lanes_width import Width, accumulator_plan, fits32, native32
 
-LB = 8                                    # agents per block (lanes): one 512-bit vector
+LB = 16                                   # agents per block with int32 lanes (default)
+
+
+LB = Width(32).LB                  # agents per block with int32 lanes (the default)
 
 POP_SLOTS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
              "acc_clips", "trace_clips")
 CONN_SLOTS = ("W", "T", "clips")
 
 VECTOR_HEADER = r"""
-typedef int64_t V __attribute__((vector_size(8 * LB)));   /* one value per lane */
-typedef uint64_t U __attribute__((vector_size(8 * LB)));
+/* lane_t: a narrow lane value (LANE_BITS); V one per lane; VW the same lanes as int64 */
+typedef lane_t V __attribute__((vector_size(sizeof(lane_t) * LB)));
+typedef ulane_t U __attribute__((vector_size(sizeof(lane_t) * LB)));
+#if LANE_BITS == 32
+typedef int64_t VW __attribute__((vector_size(8 * LB), aligned(64)));
+typedef uint64_t UW __attribute__((vector_size(8 * LB), aligned(64)));
+#else
+typedef V VW;
+typedef U UW;
+#endif
 static const V ZV = {0};
+static const VW ZW = {0};
 #define LD(p) (*(const V *)(p))                  /* lane arrays are 64-byte aligned */
 #define ST(p, v) (*(V *)(p) = (v))
-#define SHL(x, s) ((V)((U)(x) << (s)))
+#define LDW(p) (*(const VW *)(p))                 /* int64 lane arrays (i64 *) */
+#define STW(p, v) (*(VW *)(p) = (v))
 #define BOOL(c) (-(c))                           /* a lane comparison (-1 / 0) as 1 / 0 */
-#if defined(__AVX512F__) && LB == 8
+#if LANE_BITS == 32
+#define WID(x) __builtin_convertvector((x), VW)   /* int32 lanes to int64 and back */
+#define NAR(x) __builtin_convertvector((x), V)
+static inline VW SHL(VW x, VW s) { return (VW)((UW)x << (UW)s); }
+static inline VW SHL(VW x, long long s) { return (VW)((UW)x << s); }
+#else
+#define WID(x) (x)
+#define NAR(x) (x)
+#endif
+static inline V SHL(V x, V s) { return (V)((U)x << (U)s); }
+static inline V SHL(V x, long long s) { return (V)((U)x << s); }
+#if defined(__AVX512F__) && LANE_BITS == 32
+#include <immintrin.h>
+static inline int ANY(V m) { return _mm512_test_epi32_mask((__m512i)m, (__m512i)m) != 0; }
+#elif defined(__AVX512F__) && LANE_BITS == 64
 #include <immintrin.h>
 static inline int ANY(V m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
-#elif defined(__AVX512F__) && LB == 16
-#include <immintrin.h>
-static inline int ANY(V m) {
-  union { V v; __m512i h[2]; } u; u.v = m;
-  const __m512i x = _mm512_or_si512(u.h[0], u.h[1]);
-  return _mm512_test_epi64_mask(x, x) != 0;
-}
-#elif defined(__AVX2__) && LB == 8
-#include <immintrin.h>
-static inline int ANY(V m) {
-  const __m256i lo = _mm256_set_epi64x(m[3], m[2], m[1], m[0]);
-  const __m256i hi = _mm256_set_epi64x(m[7], m[6], m[5], m[4]);
-  const __m256i x = _mm256_or_si256(lo, hi);
-  return !_mm256_testz_si256(x, x);
-}
 #else
 static inline int ANY(V m) {                     /* any lane non-zero */
-  i64 t = 0;
+  lane_t t = 0;
   for (int l = 0; l < LB; l++) t |= m[l];
   return t != 0;
 }
@@ -81,15 +99,21 @@ static inline int ANY(V m) {                     /* any lane non-zero */
 
 
 class Buf:
-    """Offsets (in i64 words) of the lane arrays in a block's buffer."""
+    """Offsets (in narrow lane values) of the lane arrays in a block's buffer; a wide
+    array holds int64 lanes (accumulators, event counters)."""
 
-    def __init__(self):
+    def __init__(self, lw: Width):
+        self.lw = lw
         self.size = 0
 
-    def take(self, arrays: int) -> int:
+    def take(self, arrays: int, wide: bool = False) -> int:
         off = self.size
-        self.size += arrays * LB
+        self.size += arrays * self.lw.LB * (self.lw.wide if wide else 1)
         return off
+
+    def bytes(self, arrays: int, wide: bool = False) -> int:
+        """Bytes of ``arrays`` lane arrays (memset and memcpy sizes)."""
+        return arrays * self.lw.LB * (8 if wide else self.lw.es)
 
 
 def _regs_used(prog) -> list[int]:
@@ -100,8 +124,8 @@ def _regs_used(prog) -> list[int]:
 class PopPlan:
     """Where one population's lane arrays live in the block buffer."""
 
-    def __init__(self, k, ps, prof, buf: Buf, need_traces: bool):
-        self.k, self.ps = k, ps
+    def __init__(self, k, ps, prof, buf: Buf, need_traces: bool, wide_acc, pay):
+        self.k, self.ps, self.lw = k, ps, buf.lw
         self.N = N = int(ps.pop.size)
         self.prog = ps.prog
         self.used = _regs_used(ps.prog)
@@ -113,11 +137,14 @@ class PopPlan:
         self.has_trace = any(op.klass == TRACE for op in ps.prog.ops)
         self.local_traces = self.has_trace or need_traces
         self.reg = {r: buf.take(N) for r in self.used}
-        self.ovf = {r: buf.take(1) for r in self.used}
+        self.ovf = {r: buf.take(1, wide=True) for r in self.used}
         self.tr = [buf.take(N) for _ in range(self.T)] if self.local_traces else []
-        self.trc = [buf.take(1) for _ in range(self.T)] if self.has_trace else []
-        self.acc = [buf.take(N) for _ in range(self.pin)]
-        self.accc = [buf.take(1) for _ in range(self.pin)]
+        self.trc = [buf.take(1, wide=True) for _ in range(self.T)] if self.has_trace else []
+        # int64 accumulators only where the dendritic sum may not fit the lanes
+        self.accw = [buf.lw.bits == 64 or wide_acc.get((k, q), False) for q in range(self.pin)]
+        self.acc = [buf.take(N, wide=w) for w in self.accw]
+        self.pay = [pay.get((k, q), 0) for q in range(self.pout)]     # payload bounds
+        self.accc = [buf.take(1, wide=True) for _ in range(self.pin)]
         self.out = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
         self.sent = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
 
@@ -135,10 +162,10 @@ class ConnPlan:
             n = len(self.syn)
             self.W = buf.take(n)
             self.Tg = buf.take(n)
-            self.clips = buf.take(1)
+            self.clips = buf.take(1, wide=True)
             self.mx = buf.take(self.Pn)            # memo: x0 as at the last quiet evaluation
             self.my = buf.take(T * self.Q)         # memo: traces as then
-            self.D = buf.take(-(-len(self.syn) // (8 * LB)) or 1)   # changed, per synapse
+            self.D = buf.take(-(-len(self.syn) // (buf.lw.es * buf.lw.LB)) or 1)  # changed, per synapse
 
 
 # --------------------------------------------------------------------------- programs
@@ -163,11 +190,16 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
     ab = f"const V a = r{op.ra}, b = r{op.rb}; (void)a; (void)b;"
     if kind == ALU:
         bound, event = _bound_policy(op.ins.policy, Kc)
-        s = f"  {{ {ab} const V v = ZV + ({tpl('a', 'b', int(op.imm), Kc)}); V r; {bound}"
+        if pp.lw.bits == 64 or native32(op, prof):
+            T, Z, ab2, narrow = "V", "ZV", ab, ""
+        else:                    # widened: int64 lanes, exactly as the 64-bit engine
+            T, Z, narrow = "VW", "ZW", "NAR"
+            ab2 = f"const VW a = WID(r{op.ra}), b = WID(r{op.rb}); (void)a; (void)b;"
+        s = f"  {{ {ab2} const {T} v = {Z} + ({tpl('a', 'b', int(op.imm), Kc)}); {T} r; {bound}"
         if event:
-            s += (f" const V e = m & (r != v); if (ANY(e)) {{ ST(O{op.rd}, LD(O{op.rd}) - e); "
-                  f"chg = 1; if (strict) FAULTS(1, {addr}, e); }}")
-        s += f" r{op.rd} = m ? r : r{op.rd}; }}"
+            s += (f" const V e = m & {narrow}(r != v); if (ANY(e)) {{ STW(O{op.rd}, "
+                  f"LDW(O{op.rd}) - WID(e)); chg = 1; if (strict) FAULTS(1, {addr}, e); }}")
+        s += f" r{op.rd} = m ? {narrow}(r) : r{op.rd}; }}"
         o.append(s)
     elif kind == BRANCH:
         t = int(op.target)
@@ -178,7 +210,9 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
     elif kind == END:
         o.append(f"  m = ZV; goto {nxt};")
     elif kind == READ:
-        o.append(f"  r{op.rd} = m ? LD(A{int(op.port)}) : r{op.rd};")
+        q = int(op.port)
+        v = f"NAR(LDW(A{q}))" if pp.accw[q] else f"LD(A{q})"
+        o.append(f"  r{op.rd} = m ? {v} : r{op.rd};")
     elif kind == SEND:
         plo, phi = prof.payload_range
         q = int(op.port)
@@ -189,7 +223,7 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         idx = trace_index(op, pp.T)
         lo, hi = prof.trace_range
         o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', lo, hi)}; "
-                 f"const V old = LD(Y{idx}), c = m & (w != v); ST(YC{idx}, LD(YC{idx}) - c); "
+                 f"const V old = LD(Y{idx}), c = m & (w != v); STW(YC{idx}, LDW(YC{idx}) - WID(c)); "
                  f"chg |= ANY(c | (m & (w != old))); ST(Y{idx}, m ? w : old); }}")
     elif kind == NOP:
         o.append("  ;")
@@ -203,19 +237,21 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     written = sorted({op.rd for op in ops if op.klass in (ALU, READ)})
     k, N = pp.k, pp.N
     o = [f"/* population {k}: {n_ops} words, {N} neurons */",
-         f"static void pop{k}(i64 *L, const V VALID, i64 step, int par, int strict, "
+         f"static void pop{k}(lane_t *L, const V VALID, i64 step, int par, int strict, "
          f"i64 *F, int *bad, int *snd_out, int *chg_out) {{",
          "  int snd = 0, chg = 0; (void)step; (void)strict; (void)F; (void)bad;"]
     for r in pp.used:
-        o.append(f"  i64 *R{r} = L + {pp.reg[r]}, *O{r} = L + {pp.ovf[r]}; (void)O{r};")
+        o.append(f"  lane_t *R{r} = L + {pp.reg[r]}; i64 *O{r} = (i64 *)(L + {pp.ovf[r]}); "
+                 f"(void)O{r};")
     for q in range(pp.pin):
-        o.append(f"  const i64 *ACC{q} = L + {pp.acc[q]};")
+        t = "i64" if pp.accw[q] else "lane_t"
+        o.append(f"  const {t} *ACC{q} = (const {t} *)(L + {pp.acc[q]});")
     for q in range(pp.pout):
-        o.append(f"  i64 *OUTB{q} = L + (par ? {pp.out[1][q]} : {pp.out[0][q]}), "
+        o.append(f"  lane_t *OUTB{q} = L + (par ? {pp.out[1][q]} : {pp.out[0][q]}), "
                  f"*SNTB{q} = L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]});")
     if pp.has_trace:
         for t in range(pp.T):
-            o.append(f"  i64 *YB{t} = L + {pp.tr[t]}, *YC{t} = L + {pp.trc[t]}; (void)YB{t}; "
+            o.append(f"  lane_t *YB{t} = L + {pp.tr[t]}; i64 *YC{t} = (i64 *)(L + {pp.trc[t]}); (void)YB{t}; "
                      f"(void)YC{t};")
     o.append(f"  for (int n = 0; n < {N}; n++) {{")
     temps = written_before_read(ops)        # temporaries cannot keep a population awake
@@ -224,18 +260,20 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
         x, port = g
         mark = "" if x in temps else " chg |= ANY(nw != old);"
-        o.append(f"    if (!ANY(LD(ACC{port} + n * LB) & VALID)) {{ i64 *px = R{x} + n * LB; "
+        g = f"NAR(LDW(ACC{port} + n * LB))" if pp.accw[port] else f"LD(ACC{port} + n * LB)"
+        o.append(f"    if (!ANY({g} & VALID)) {{ lane_t *px = R{x} + n * LB; "
                  f"const V old = LD(px), nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
     for r in pp.used:
         o.append(f"    V r{r} = LD(R{r} + n * LB);")
     for q in range(pp.pin):
-        o.append(f"    const i64 *A{q} = ACC{q} + n * LB; (void)A{q};")
+        t = "i64" if pp.accw[q] else "lane_t"
+        o.append(f"    const {t} *A{q} = ACC{q} + n * LB; (void)A{q};")
     for q in range(pp.pout):
-        o.append(f"    i64 *OUT{q} = OUTB{q} + n * LB, *SNT{q} = SNTB{q} + n * LB; "
+        o.append(f"    lane_t *OUT{q} = OUTB{q} + n * LB, *SNT{q} = SNTB{q} + n * LB; "
                  f"(void)OUT{q}; (void)SNT{q};")
     if pp.has_trace:
         for t in range(pp.T):
-            o.append(f"    i64 *Y{t} = YB{t} + n * LB; (void)Y{t};")
+            o.append(f"    lane_t *Y{t} = YB{t} + n * LB; (void)Y{t};")
     o.append("    V m = VALID, tg = ZV - 1; (void)tg;")
     if track:
         o.append("    V cyc = ZV;")
@@ -271,9 +309,13 @@ FAULTS_MACRO = ("#define FAULTS(kind, addr, E) do { for (int l2 = 0; l2 < LB; l2
                 "*bad = 1; } } while (0)")
 
 
-def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
-    """C source for ``net`` (agents in blocks of LB lanes) plus the pointer-table layout."""
+def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]:
+    """C source for ``net`` (agents in blocks of ``Width(bits).LB`` lanes) plus the
+    pointer-table layout (the same for both widths)."""
     prof = net.profile
+    lw = Width(bits)
+    if bits == 32 and not fits32(prof):
+        raise CodegenError("the profile's widths are too large for int32 lanes")
     if prof.state_bits > 32 or prof.payload_bits > 32:
         raise CodegenError("state and payload widths above 32 bits are not supported")
     if prof.shift_bits > 5:
@@ -289,22 +331,28 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     S["hp"] = L.add("hp")
     pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
     plastic_post = {pindex[cs.conn.post] for cs in conns if cs.conn.plastic}
-    buf = Buf()
-    pplans = [PopPlan(k, ps, prof, buf, k in plastic_post) for k, ps in enumerate(pops)]
+    buf = Buf(lw)
+    wide_acc, pay, wmax = accumulator_plan(net, pops, conns, prof) if bits == 32 else ({}, {}, {})
+    pplans = [PopPlan(k, ps, prof, buf, k in plastic_post, wide_acc, pay)
+              for k, ps in enumerate(pops)]
     T = max(prof.traces, 1)
     from .cgen_lanes_step import RUNNER, _block, _tables, _transfer, probe_rows
     cplans = [ConnPlan(c, cs, buf, pplans[pindex[cs.conn.pre]], pplans[pindex[cs.conn.post]], T)
               for c, cs in enumerate(conns)]
+    for cp in cplans:
+        cp.wmax = wmax.get(cp.c)          # the weight bound int32 lanes assume (non-plastic)
     out = ["#define UCC_VECTOR 1",
            HEADER.replace("#include <string.h>", "#include <string.h>\n#include <stdlib.h>"),
-           f"#define LB {LB}", VECTOR_HEADER, FAULTS_MACRO]
+           f"#define LB {lw.LB}", f"#define LANE_BITS {bits}",
+           f"typedef {lw.ctype} lane_t; typedef u{lw.ctype} ulane_t;", VECTOR_HEADER,
+           FAULTS_MACRO]
     for cp in cplans:
         out.extend(_tables(cp))
     for pp in pplans:
         out.append(f"#define KPOP {pp.k}")
         out.extend(_pop_function(pp, prof, Kc))
         out.append("#undef KPOP")
-    out.extend(_transfer(pplans, cplans, S))
+    out.extend(_transfer(pplans, cplans, S, prof))
     out.extend(_block(net, pplans, cplans, pindex, prof, S, buf))
     out.append(RUNNER)
     L.probe_rows = probe_rows(pplans)          # for vm.lanes.LanesEngine.run_probed

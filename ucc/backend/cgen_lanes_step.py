@@ -5,69 +5,104 @@ deliver, bound, every population, learning).  Each stage is a function of its ow
 the compiler's time stays linear in the size of the network."""
 from __future__ import annotations
 
-from .cgen import (CodegenError, _carray, _csr, _int, injection_neurons, rule_inputs,
-                   rule_total)
-from .cgen_lanes import LB, Buf, ConnPlan, PopPlan, _clip
+from .cgen import (I64_MAX, I64_MIN, CodegenError, _carray, _csr, _int, injection_neurons,
+                   rule_inputs, rule_total)
+from .cgen_lanes import Buf, ConnPlan, PopPlan, _clip
+from .lanes_width import PENDING_BOUND, rule_fits32
 
 # kinds of rows in the transfer table: (X, A, N) int64, (X, A, N) bool, (X, A) int64,
-# and plastic weights / tags (A, post, pre) through the connection's synapse list
-X_NEURON, X_SENT, X_AGENT, X_SYN = 0, 1, 2, 3
+# plastic weights / tags (A, post, pre) through the connection's synapse list, and
+# non-plastic weights (post, pre), which are only range-checked
+X_NEURON, X_SENT, X_AGENT, X_SYN, X_WEIGHTS = 0, 1, 2, 3, 4
 
 
-def _transfer_rows(pplans, cplans, S) -> list[tuple]:
-    """(kind, slot, x, offset, count, scatter_only, conn) per lane array to move."""
+def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
+    """(kind, slot, x, offset, count, scatter_only, conn, wide, lo, hi) per lane array to
+    move; [lo, hi] is the range int32 lanes assume of it (ranges_ok checks it before a
+    call), the int64 range where nothing is assumed.  scatter_only 2: only checked."""
+    no = (I64_MIN, I64_MAX)
     rows = []
     for pp in pplans:
         s = S[("pop", pp.k)]
-        rows += [(X_NEURON, s["regs"], r, off, pp.N, 0, 0) for r, off in pp.reg.items()]
-        rows += [(X_AGENT, s["ovf"], r, off, 1, 0, 0) for r, off in pp.ovf.items()]
+        rows += [(X_NEURON, s["regs"], r, off, pp.N, 0, 0, 0, *prof.state_range)
+                 for r, off in pp.reg.items()]
+        rows += [(X_AGENT, s["ovf"], r, off, 1, 0, 0, 1, *no) for r, off in pp.ovf.items()]
         if pp.local_traces:
-            rows += [(X_NEURON, s["traces"], t, off, pp.N, 0, 0) for t, off in enumerate(pp.tr)]
+            rows += [(X_NEURON, s["traces"], t, off, pp.N, 0, 0, 0, *prof.trace_range)
+                     for t, off in enumerate(pp.tr)]
         if pp.has_trace:
-            rows += [(X_AGENT, s["trace_clips"], t, off, 1, 0, 0) for t, off in enumerate(pp.trc)]
-        rows += [(X_NEURON, s["acc"], q, off, pp.N, 1, 0) for q, off in enumerate(pp.acc)]
-        rows += [(X_AGENT, s["acc_clips"], q, off, 1, 0, 0) for q, off in enumerate(pp.accc)]
+            rows += [(X_AGENT, s["trace_clips"], t, off, 1, 0, 0, 1, *no)
+                     for t, off in enumerate(pp.trc)]
+        rows += [(X_NEURON, s["acc"], q, off, pp.N, 1, 0, int(pp.accw[q]), *no)
+                 for q, off in enumerate(pp.acc)]
+        if pp.lw.bits == 32:           # host injections: checked only (never gathered)
+            rows += [(X_NEURON, s["pending"], q, 0, pp.N, 2, 0, 0, -PENDING_BOUND,
+                      PENDING_BOUND) for q in range(pp.pin)]
+        rows += [(X_AGENT, s["acc_clips"], q, off, 1, 0, 0, 1, *no)
+                 for q, off in enumerate(pp.accc)]
         for b in (0, 1):
-            rows += [(X_NEURON, s[f"out{b}"], q, off, pp.N, 0, 0) for q, off in enumerate(pp.out[b])]
-            rows += [(X_SENT, s[f"sent{b}"], q, off, pp.N, 0, 0) for q, off in enumerate(pp.sent[b])]
+            rows += [(X_NEURON, s[f"out{b}"], q, off, pp.N, 0, 0, 0,
+                      *((-pp.pay[q], pp.pay[q]) if pp.lw.bits == 32 else prof.payload_range))
+                     for q, off in enumerate(pp.out[b])]
+            rows += [(X_SENT, s[f"sent{b}"], q, off, pp.N, 0, 0, 0, *no)
+                     for q, off in enumerate(pp.sent[b])]
     for cp in cplans:
         if cp.plastic:
             s = S[("conn", cp.c)]
-            rows += [(X_SYN, s[f], cp.Q * cp.Pn, off, len(cp.syn), 0, cp.c)
-                     for f, off in (("W", cp.W), ("T", cp.Tg))]
-            rows.append((X_AGENT, s["clips"], 0, cp.clips, 1, 0, 0))
+            rows += [(X_SYN, s[f], cp.Q * cp.Pn, off, len(cp.syn), 0, cp.c, 0, *r)
+                     for f, off, r in (("W", cp.W, prof.weight_range), ("T", cp.Tg, prof.tag_range))]
+            rows.append((X_AGENT, s["clips"], 0, cp.clips, 1, 0, 0, 1, *no))
+        elif cp.wmax is not None:      # non-plastic weights (read in place): checked only
+            rows.append((X_WEIGHTS, S[("conn", cp.c)]["W"], 0, 0, cp.Q * cp.Pn, 2, 0, 0,
+                         -cp.wmax, cp.wmax))
     return rows
 
 
-def _transfer(pplans, cplans, S) -> list[str]:
-    """The transfer table and one function that gathers (or scatters) a block with it."""
-    rows = _transfer_rows(pplans, cplans, S)
+def _transfer(pplans, cplans, S, prof) -> list[str]:
+    """The transfer table, one function that gathers (or scatters) a block with it, and
+    ranges_ok: whether every value lies in the range its narrow lanes assume."""
+    rows = _transfer_rows(pplans, cplans, S, prof)
     plastic = [cp for cp in cplans if cp.plastic]
-    o = ["static const int64_t XFER[][7] = {"
-         + ", ".join("{" + ", ".join(str(int(v)) for v in r) + "}" for r in rows) + "};",
+    o = ["static const int64_t XFER[][10] = {"
+         + ", ".join("{" + ", ".join(_int(v) for v in r) + "}" for r in rows) + "};",
          "static const int32_t *SFLAT(int c) {", "  switch (c) {"]
     o += [f"    case {cp.c}: return c{cp.c}_sflat;" for cp in plastic]
     o += ["    default: return 0;", "  }", "}",
-          "static void transfer(void **P, i64 A, i64 a0, i64 nv, i64 *L, int gather) {",
+          "#define MOVE(v, e) do { if (gather) (e) = *(v); else *(v) = (e); } while (0)",
+          "static void transfer(void **P, i64 A, i64 a0, i64 nv, lane_t *L, int gather) {",
           f"  for (int r = 0; r < {len(rows)}; r++) {{",
           "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], off = x[3], N = x[4];",
-          "    if (gather && x[5]) continue;",
+          "    if ((gather && x[5]) || x[5] == 2) continue;",
+          "    lane_t *ln = L + off; i64 *lw = (i64 *)(L + off);",
           "    if (kind == 0) { i64 *g = (i64 *)P[x[1]];",
           "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(X * A + a0 + l) * N + n];",
-          "        if (gather) L[off + n * LB + l] = *v; else *v = L[off + n * LB + l]; } }",
+          "        if (x[7]) MOVE(v, lw[n * LB + l]); else MOVE(v, ln[n * LB + l]); } }",
           "    else if (kind == 1) { uint8_t *g = (uint8_t *)P[x[1]];",
           "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { uint8_t *v = &g[(X * A + a0 + l) * N + n];",
-          "        if (gather) L[off + n * LB + l] = *v; else *v = (uint8_t)(L[off + n * LB + l] != 0); } }",
+          "        if (gather) ln[n * LB + l] = *v; else *v = (uint8_t)(ln[n * LB + l] != 0); } }",
           "    else if (kind == 2) { i64 *g = (i64 *)P[x[1]];",
-          "      for (i64 l = 0; l < nv; l++) { i64 *v = &g[X * A + a0 + l]; if (gather) L[off + l] = *v; else *v = L[off + l]; } }",
+          "      for (i64 l = 0; l < nv; l++) { i64 *v = &g[X * A + a0 + l]; MOVE(v, lw[l]); } }",
           "    else { i64 *g = (i64 *)P[x[1]]; const int32_t *sf = SFLAT((int)x[6]);",
           "      for (i64 q = 0; q < N; q++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(a0 + l) * X + sf[q]];",
-          "        if (gather) L[off + q * LB + l] = *v; else *v = L[off + q * LB + l]; } }",
-          "  }", "}", ""]
+          "        MOVE(v, ln[q * LB + l]); } }",
+          "  }", "}",
+          "static int ranges_ok(void **P, i64 A) {",
+          f"  for (int r = 0; r < {len(rows)}; r++) {{",
+          "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], N = x[4], lo = x[8], hi = x[9];",
+          "    if (x[5] == 1 || kind == 1 || kind == 2) continue;",
+          "    const i64 *g = (const i64 *)P[x[1]]; const int32_t *sf = kind == 3 ? SFLAT((int)x[6]) : 0;",
+          "    for (i64 a = 0; a < (kind == 4 ? 1 : A); a++) for (i64 n = 0; n < N; n++) {",
+          "      const i64 v = kind == 0 ? g[(X * A + a) * N + n] : kind == 3 ? g[a * X + sf[n]] : g[n];",
+          "      if (v < lo || v > hi) return 0; }",
+          "  }",
+          "  return 1;",
+          "}", ""]
     return o
 
 
 def _deliver(cp: ConnPlan, S) -> list[str]:
+    """Exact sums: into int64 accumulators, or narrow ones where lanes_width proved that
+    the sum fits."""
     cn, c = cp.cn, cp.c
     pre, post = cp.pre, cp.post
     pq, qq = int(cn.pre_port), int(cn.post_port)
@@ -75,21 +110,25 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
         raise CodegenError("connection port out of range")
     npre = int(cn.mask.any(axis=0).sum())
     o = [f"    {{ /* conn {c} (the step loop checked that the sender spiked) */",
-         f"      const i64 *DS = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}), "
+         f"      const lane_t *DS = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}), "
          f"*DP = L + (par ? {pre.out[0][pq]} : {pre.out[1][pq]});",
-         f"      i64 *AC = L + {post.acc[qq]};"]
+         f"      {'i64' if post.accw[qq] else 'lane_t'} *AC = "
+         f"({'i64' if post.accw[qq] else 'lane_t'} *)(L + {post.acc[qq]});"]
     if not cp.plastic:
         o.append(f"      const i64 *W = (const i64 *)P[{S[('conn', c)]['W']}];")
     o.append(f"      for (int i2 = 0; i2 < {npre}; i2++) {{ const int i = c{c}_pre[i2]; "
              f"const V dp = LD(DP + i * LB), nz = (LD(DS + i * LB) != 0) & (dp != 0);")
     o.append("        if (!ANY(nz)) continue;")
-    o.append("        const V pay = nz ? dp : ZV;")
+    wide = post.accw[qq]
+    o.append(f"        const {'VW' if wide else 'V'} pay = {'WID' if wide else ''}(nz ? dp : ZV);")
     o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) {{ "
-             f"i64 *ac = AC + c{c}_post[s2] * LB;")
-    if cp.plastic:
-        o.append(f"          ST(ac, LD(ac) + LD(L + {cp.W} + c{c}_ls[s2] * LB) * pay); }}")
+             f"{'i64' if wide else 'lane_t'} *ac = AC + c{c}_post[s2] * LB;")
+    w = (f"{'WID' if wide else ''}(LD(L + {cp.W} + c{c}_ls[s2] * LB))" if cp.plastic
+         else f"({'i64' if wide else 'lane_t'})W[c{c}_flat[s2]]")
+    if wide:
+        o.append(f"          STW(ac, LDW(ac) + {w} * pay); }}")
     else:
-        o.append(f"          ST(ac, LD(ac) + W[c{c}_flat[s2]] * pay); }}")
+        o.append(f"          ST(ac, LD(ac) + {w} * pay); }}")
     o.append(f"        tch[{post.k}] = 1; }}")
     o.append("    }")
     return o
@@ -98,15 +137,21 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
 def _bound_acc(pp: PopPlan, prof) -> list[str]:
     plo, phi = prof.payload_range
     if prof.accumulator == "saturate":
-        b = f"const V r = {_clip('v', plo, phi)};"
+        b = f"const VW r = {_clip('v', plo, phi)};"
     else:
-        b = (f"const V r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)}) + "
+        b = (f"const VW r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)}) + "
              f"({_int(plo)});")
     o = ["    {                    /* the step loop checked that input arrived */"]
     for q in range(pp.pin):
-        o.append(f"      {{ i64 *x = L + {pp.acc[q]}; V cl = LD(L + {pp.accc[q]}); "
-                 f"for (int n = 0; n < {pp.N}; n++) {{ const V v = LD(x + n * LB); {b} "
-                 f"cl -= r != v; ST(x + n * LB, r); }} ST(L + {pp.accc[q]}, cl); }}")
+        T, t, ld, st, w = (("VW", "i64", "LDW", "STW", "") if pp.accw[q] else
+                           ("V", "lane_t", "LD", "ST", "WID"))
+        # clip events counted in cl (narrow lanes: this step's, added to the counter)
+        o.append(f"      {{ {t} *x = ({t} *)(L + {pp.acc[q]}); {T} cl = "
+                 f"{'LDW(L + ' + str(pp.accc[q]) + ')' if pp.accw[q] else 'ZV'}; "
+                 f"for (int n = 0; n < {pp.N}; n++) {{ const {T} v = {ld}(x + n * LB); "
+                 f"{b.replace('VW', T)} cl -= r != v; {st}(x + n * LB, r); }} "
+                 + (f"STW(L + {pp.accc[q]}, cl); }}" if pp.accw[q] else
+                    f"STW(L + {pp.accc[q]}, LDW(L + {pp.accc[q]}) + {w}(cl)); }}"))
     o.append(f"      ad[{pp.k}] = 1; }}")
     return o
 
@@ -120,17 +165,17 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     stoch = lr.rounding == "stochastic"
     names, us, ys = rule_inputs(lr, prof)
     o = [f"    {{ /* learning, conn {c} */",
-         f"      const i64 *XV = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}); (void)XV;",
-         f"      i64 *MX = L + {cp.mx}, *MY = L + {cp.my}; (void)MX; (void)MY;",
+         f"      const lane_t *XV = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}); (void)XV;",
+         f"      lane_t *MX = L + {cp.mx}, *MY = L + {cp.my}; (void)MX; (void)MY;",
          # x0 is all zero when the pre-synaptic population sent nothing last step; the
          # memo of an all-zero x0 is the flag mz alone (no copy, no compare)
          f"      const int xz = !sd[{pre.k}][par ^ 1]; (void)xz;"]
     for y in ys:
-        o.append(f"      const i64 *YV{y} = L + {post.tr[y - 1]};")
+        o.append(f"      const lane_t *YV{y} = L + {post.tr[y - 1]};")
     upat = "0LL"
     for u in us:
-        o.append(f"      const i64 u{u} = (step & {_int((1 << u) - 1)}) == 0;")
-        upat += f" | (u{u} << {us.index(u)})"
+        o.append(f"      const int u{u}s = (step & {_int((1 << u) - 1)}) == 0;")
+        upat += f" | ((i64)u{u}s << {us.index(u)})"
     o.append(f"      const i64 upat = {upat};")
     # Exact skipping: D[s] marks the synapses the last evaluation changed.  Every other
     # synapse would change nothing again while its x0 column, its trace row and the uK
@@ -152,7 +197,7 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     o.append("      }")
     o.append(f"      if (full || b->nd[{c}] || anyx || anyy) {{")
     o.append(f"        uint8_t *D = (uint8_t *)(L + {cp.D});")
-    o.append(f"        int nd = 0, chs = 0; V CL{c} = LD(L + {cp.clips});")
+    o.append(f"        int nd = 0, chs = 0; V CL{c} = ZV;     /* clip events, this step */")
     ranges = {"t": prof.tag_range, "w": prof.weight_range}
     o.extend(_synapse_macro(f"SYN{c}", cp, prof, ranges, stoch, ys, zero_x=False))
     # x0 all zero in a column (most columns: the input layer is one-hot): x0 = 0 folds
@@ -169,15 +214,15 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
              f"i = c{c}_si[s2]; if (full || D[s2] || cx[i] || ry[j]) {{ {call} "
              f"D[s2] = (uint8_t)chs; nd += chs; }} }}")
     o.append(f"#undef SYN{c}" + (f"\n#undef SYZ{c}" if zx else ""))
-    o.append(f"        ST(L + {cp.clips}, CL{c}); b->nd[{c}] = nd;")
+    o.append(f"        STW(L + {cp.clips}, LDW(L + {cp.clips}) + WID(CL{c})); b->nd[{c}] = nd;")
     if stoch:
         o.append(f"        b->mv[{c}] = 0;")
     else:
         o.append(f"        b->mv[{c}] = 1; b->mu[{c}] = upat;")
         if "x0" in names:
-            o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; memcpy(MX, XV, {Pn * LB * 8}); }}")
+            o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; memcpy(MX, XV, {pre.lw.es * pre.lw.LB * Pn}); }}")
         for y in ys:
-            o.append(f"        memcpy(MY + {(y - 1) * Q * LB}, YV{y}, {Q * LB * 8});")
+            o.append(f"        memcpy(MY + {(y - 1) * Q} * LB, YV{y}, {pre.lw.es * pre.lw.LB * Q});")
     o.append("      }")
     o.append("    }")
     return o
@@ -185,15 +230,28 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
 
 def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]:
     """One synapse (local index s, post j, pre i) over the lanes, as a macro: the rules,
-    then (nearest rounding) the idempotence check that decides its change flag."""
+    then (nearest rounding) the idempotence check that decides its change flag.  On
+    int32 lanes whose rules might not fit int32 (:func:`rule_fits32`), the rules run on
+    int64 lanes (T = VW)."""
     c, cn, lr = cp.c, cp.cn, cp.cn.learning
+    narrow = cp.pre.lw.bits == 64 or rule_fits32(lr, prof)
+    T, Z = ("V", "ZV") if narrow else ("VW", "ZW")
+
+    def wid(x: str) -> str:
+        return x if narrow else f"WID({x})"
+
+    def nar(x: str) -> str:
+        return x if narrow else f"NAR({x})"
+
     syn = [f"#define {name}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
            f"const int s = s__, j = j__, i = i__; (void)j; (void)i; \\",
-           f"  i64 *Tg = L + {cp.Tg} + s * LB, *Wg = L + {cp.W} + s * LB; V ch = ZV; \\",
-           "  V t = LD(Tg), w = LD(Wg); const V x0 = " + ("ZV" if zero_x else "LD(XV + i * LB)")
-           + "; (void)x0; \\"]
+           f"  lane_t *Tg = L + {cp.Tg} + s * LB, *Wg = L + {cp.W} + s * LB; {T} ch = {Z}; \\",
+           f"  {T} t = {wid('LD(Tg)')}, w = {wid('LD(Wg)')}; const {T} x0 = "
+           + (Z if zero_x else wid("LD(XV + i * LB)")) + "; (void)x0; \\"]
     for y in ys:
-        syn.append(f"  const V y{y} = LD(YV{y} + j * LB); \\")
+        syn.append(f"  const {T} y{y} = {wid(f'LD(YV{y} + j * LB)')}; \\")
+    for u in rule_inputs(lr, prof)[1]:      # uK as lanes (the step's scalar, broadcast)
+        syn.append(f"  const {T} u{u} = {Z} + ({'lane_t' if narrow else 'i64'})u{u}s; \\")
 
     def apply(ch: str, count: bool) -> None:
         """The rules once on t and w (tag first), marking changes in ch."""
@@ -201,16 +259,16 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
             d = rule.denominator_bits
             lo, hi = ranges[rule.target]
             tv = rule.target
-            clip = (f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
+            clip = (f"const {T} c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
                     f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
                     f"{ch} |= (c1 | c2) | (nv != {tv}); "
-                    + (f"CL{c} -= c1 | c2; " if count else "") + f"{tv} = nv;")
+                    + (f"CL{c} -= {nar('c1 | c2')}; " if count else "") + f"{tv} = nv;")
             if zero_x and all("x0" in term.vars for term in rule.terms):
-                syn.append(f"    {{ V nv = {tv}; {clip} }} \\")
+                syn.append(f"    {{ {T} nv = {tv}; {clip} }} \\")
                 continue
             tot = rule_total(rule, binary=("x0",))
             if stoch and d:
-                syn.append(f"    V rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = "
+                syn.append(f"    {T} rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = "
                            f"synapse_bits((u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, "
                            f"(u64)step, (u64)j, (u64)i, {d}); \\")
                 dl = f"(tot + rb{ri}) >> {d}"
@@ -218,21 +276,22 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
                 dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
             else:
                 dl = "tot"
-            syn.append(f"    {{ const V tot = ZV + ({tot}); V nv = {tv} + ({dl}); {clip} }} \\")
+            syn.append(f"    {{ const {T} tot = {Z} + ({tot}); {T} nv = {tv} + ({dl}); {clip} }} \\")
 
     apply("ch", True)
-    syn.append("  ST(Tg, t); ST(Wg, w); \\")
+    syn.append(f"  ST(Tg, {nar('t')}); ST(Wg, {nar('w')}); \\")
     if stoch:
-        syn.append("  chs = ANY(ch & VALID); } while (0)")
+        syn.append(f"  chs = ANY({nar('ch')} & VALID); }} while (0)")
     else:
         # A synapse that changed is applied once more, in registers: when that changes
         # nothing, its next evaluation with the same x0, traces and uK would change
         # nothing either, so it is not marked (the step after a trace write then costs
         # no sweep of the row it rewrote).
-        syn.append("  chs = 0; if (ANY(ch & VALID)) { const V t_1 = t, w_1 = w; V ch2 = ZV; \\")
-        syn.append("    { V t = t_1, w = w_1; \\")
+        syn.append(f"  chs = 0; if (ANY({nar('ch')} & VALID)) {{ const {T} t_1 = t, w_1 = w; "
+                   f"{T} ch2 = {Z}; \\")
+        syn.append(f"    {{ {T} t = t_1, w = w_1; \\")
         apply("ch2", False)
-        syn.append("    } chs = ANY(ch2 & VALID); } } while (0)")
+        syn.append(f"    }} chs = ANY({nar('ch2')} & VALID); }} }} while (0)")
     return syn
 
 
@@ -255,7 +314,7 @@ def _block_struct(pplans, cplans) -> list[str]:
     NP, NC = max(len(pplans), 1), max(len(cplans), 1)
     return [
         "typedef struct {",
-        "  void **P; i64 *L; i64 A, a0, nv, s, step; int par, strict, bad;",
+        "  void **P; lane_t *L; i64 A, a0, nv, s, step; int par, strict, bad;",
         "  V VALID; i64 SEED[LB], F[5 * LB]; const uint8_t *hp;",
         f"  int sd[{NP}][2], ad[{NP}], idle[{NP}], tch[{NP}];",
         f"  int mv[{NC}], mz[{NC}], nd[{NC}]; i64 mu[{NC}];",
@@ -263,7 +322,7 @@ def _block_struct(pplans, cplans) -> list[str]:
         # each stage of a step is a function of its own (small functions keep the C++
         # compiler's time linear in the network's size); BLK names the block's state
         "#define STAGE static __attribute__((noinline)) void",
-        "#define BLK void **P = b->P; i64 *L = b->L; const i64 A = b->A, a0 = b->a0, "
+        "#define BLK void **P = b->P; lane_t *L = b->L; const i64 A = b->A, a0 = b->a0, "
         "nv = b->nv, s = b->s, step = b->step; const int par = b->par; const V VALID = "
         "b->VALID; const i64 *SEED = b->SEED; const uint8_t *hp = b->hp; int (*sd)[2] = "
         "b->sd; int *ad = b->ad, *tch = b->tch; (void)P; (void)L; (void)A; (void)a0; "
@@ -272,24 +331,31 @@ def _block_struct(pplans, cplans) -> list[str]:
         ""]
 
 
-def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
+def _acc_elem(pp: PopPlan, q: int, n: str) -> str:
+    """Lane l of neuron n of accumulator port q, as an lvalue."""
+    t = "i64" if pp.accw[q] else "lane_t"
+    return f"(({t} *)(L + {pp.acc[q]}))[{n} * LB + l]"
+
+
+def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
     o: list[str] = []
     for pp in pplans:
         k = pp.k
         o.append(f"STAGE begin{k}(blk_t *b) {{ BLK")
         o.append(f"  if (sd[{k}][par]) {{ "
                  + "".join(f"memset(L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]}), 0, "
-                           f"{pp.N * LB * 8}); " for q in range(pp.pout))
+                           f"{buf.bytes(pp.N)}); " for q in range(pp.pout))
                  + f"sd[{k}][par] = 0; }}")
         o.append(f"  if (ad[{k}]) {{ "
-                 + "".join(f"memset(L + {pp.acc[q]}, 0, {pp.N * LB * 8}); " for q in range(pp.pin))
+                 + "".join(f"memset(L + {pp.acc[q]}, 0, {buf.bytes(pp.N, wide=pp.accw[q])}); "
+                           for q in range(pp.pin))
                  + f"ad[{k}] = 0; }}")
         sl = S[("pop", k)]
         o.append(f"  if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{sl['pending']}];")
         for q in range(pp.pin):
             o.append(f"    for (int n = 0; n < {pp.N}; n++) for (int l = 0; l < nv; l++) {{ "
                      f"i64 *pv = &pend[({q} * A + a0 + l) * {pp.N} + n]; if (*pv) {{ "
-                     f"L[{pp.acc[q]} + n * LB + l] += *pv; *pv = 0; tch[{k}] = 1; }} }}")
+                     f"{_acc_elem(pp, q, 'n')} += *pv; *pv = 0; tch[{k}] = 1; }} }}")
         o.append("  }")
         o.append("}")
         o.append(f"STAGE bound{k}(blk_t *b) {{ BLK")
@@ -307,7 +373,7 @@ def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
         port = int(inj.port)
         ns = injection_neurons(inj, pp.N, pp.pin)
         o.append(f"  if (step == {_int(inj.step)}) {{ "
-                 + "".join(f"for (int l = 0; l < nv; l++) L[{pp.acc[port]} + {n} * LB + l] += "
+                 + "".join(f"for (int l = 0; l < nv; l++) {_acc_elem(pp, port, str(n))} += "
                            f"{_int(inj.value)}; " for n in ns)
                  + f"tch[{pp.k}] = 1; }}")
     o.append("}")
@@ -325,16 +391,18 @@ def _stages(net, pplans, cplans, pindex, prof, S) -> list[str]:
 RECORD = r"""
 /* probes recorded in C (vm.lanes.LanesEngine.run_probed): per probe a row (kind, off,
    off1, sent0, sent1, N) and an int32 output (steps, agents, N); kind 0 reads the lane
-   array at off, kind 1 an output port: the payload where it was sent this step, else 0 */
+   array at off, kind 2 the int64 lane array at off, kind 1 an output port: the payload
+   where it was sent this step, else 0 */
 static const i64 *g_pt = 0; static i64 g_np = 0; static int32_t **g_outs = 0;
 static __attribute__((noinline)) void record(blk_t *b, i64 s) {
   for (i64 p = 0; p < g_np; p++) {
     const i64 *r = g_pt + p * 6, N = r[5];
-    const i64 *x = b->L + (r[0] == 1 && b->par ? r[2] : r[1]);
-    const i64 *sn = r[0] == 1 ? b->L + (b->par ? r[4] : r[3]) : 0;
+    const lane_t *x = b->L + (r[0] == 1 && b->par ? r[2] : r[1]);
+    const i64 *xw = (const i64 *)x;
+    const lane_t *sn = r[0] == 1 ? b->L + (b->par ? r[4] : r[3]) : 0;
     int32_t *o = g_outs[p];
     for (i64 n = 0; n < N; n++) for (i64 l = 0; l < b->nv; l++) {
-      const i64 v = sn && !sn[n * LB + l] ? 0 : x[n * LB + l];
+      const i64 v = sn && !sn[n * LB + l] ? 0 : r[0] == 2 ? xw[n * LB + l] : x[n * LB + l];
       o[(s * b->A + b->a0 + l) * N + n] = (int32_t)v;
     }
   }
@@ -350,7 +418,7 @@ def probe_rows(pplans) -> dict:
         for r, off in pp.reg.items():
             rows[(pp.k, "reg", r)] = (0, off, 0, 0, 0, pp.N)
         for q, off in enumerate(pp.acc):
-            rows[(pp.k, "in", q)] = (0, off, 0, 0, 0, pp.N)
+            rows[(pp.k, "in", q)] = (2 if pp.accw[q] else 0, off, 0, 0, 0, pp.N)
         for q in range(pp.pout):
             rows[(pp.k, "out", q)] = (1, pp.out[0][q], pp.out[1][q], pp.sent[0][q],
                                       pp.sent[1][q], pp.N)
@@ -359,13 +427,13 @@ def probe_rows(pplans) -> dict:
 
 def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
     o = _block_struct(pplans, cplans) + RECORD.split("\n")
-    o += _stages(net, pplans, cplans, pindex, prof, S)
+    o += _stages(net, pplans, cplans, pindex, prof, S, buf)
     o += ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "
           "int strict, i64 *faults) {",
           "  blk_t *b = (blk_t *)aligned_alloc(64, (sizeof(blk_t) + 63) / 64 * 64);",
-          f"  i64 *L = (i64 *)aligned_alloc(64, {buf.size * 8});",
+          f"  lane_t *L = (lane_t *)aligned_alloc(64, {buf.bytes(buf.size // buf.lw.LB)});",
           "  if (!L || !b) { free(L); free(b); return 2; }",
-          f"  memset(L, 0, {buf.size * 8}); memset(b, 0, sizeof *b);",
+          f"  memset(L, 0, {buf.bytes(buf.size // buf.lw.LB)}); memset(b, 0, sizeof *b);",
           "  b->P = P; b->L = L; b->A = A; b->a0 = a0; b->nv = nv; b->strict = strict;",
           f"  b->hp = (const uint8_t *)P[{S['hp']}];",
           "  for (int l = 0; l < LB; l++) { b->VALID[l] = l < nv ? -1 : 0; "
@@ -422,6 +490,9 @@ extern "C" int ucc_run(void **P, const i64 *io, i64 *faults) {
   int nt = (int)io[3]; if (nt < 1) nt = 1;
   int bad = 0;
   g_skip = (int)io[6];
+#if LANE_BITS == 32
+  if (!ranges_ok(P, A)) return 3;       /* a value int32 lanes cannot hold: use int64 */
+#endif
 #ifdef _OPENMP
   #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (nt > 1 && nb > 1) reduction(|:bad)
 #endif

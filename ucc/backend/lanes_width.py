@@ -1,0 +1,154 @@
+"""Which values of the lanes engine fit int32 lanes (ucc.backend.cgen_lanes).
+
+int32 lanes hold 16 agents per 512-bit vector, int64 lanes 8.  Registers, traces,
+weights, tags and payloads are profile-width values, so they always fit int32; what may
+not fit is an *intermediate*: a product, a wide shift, a dendritic sum, a learning
+rule's sum of products.  This module proves, per instruction, per accumulator port and
+per learning rule, that every intermediate fits int32; what it cannot prove runs on
+int64 lanes (``VW``) exactly as the int64 engine does.
+
+The proofs assume that the State's values lie in their ranges (registers in the state
+range, payloads within their port's bound, weights within the bounds seen here);
+``ranges_ok`` in the generated code checks that before every call, and the engine runs
+a call that fails it on int64 lanes (vm.lanes).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from .cgen import CodegenError
+
+INT32_MAX = (1 << 31) - 1
+PENDING_BOUND = 1 << 29     # host injections (Simulation.inject) int32 lanes accept
+
+
+class Width:
+    """Lane width: ``bits`` 32 (16 agents per 512-bit vector) or 64 (8 agents)."""
+
+    def __init__(self, bits: int):
+        if bits not in (32, 64):
+            raise CodegenError(f"lanes of {bits} bits are not supported")
+        self.bits = bits
+        self.LB = 512 // bits
+        self.es = bits // 8                # bytes per narrow lane value
+        self.wide = 8 // self.es           # narrow units per int64 lane value
+        self.ctype = f"int{bits}_t"
+
+
+def fits32(prof) -> bool:
+    """Whether the profile's widths allow int32 lanes at all."""
+    return max(prof.state_bits, prof.payload_bits, prof.weight_bits, prof.tag_bits,
+               prof.trace_bits) <= 28 and prof.payload_bits <= prof.state_bits
+
+
+def _magnitude(op, A: int, prof) -> int | None:
+    """The largest magnitude of any intermediate value of ``op``'s template (cgen.
+    TEMPLATES) with every register operand in [-A, A]; None: not bounded here."""
+    mn, i = op.ins.mnemonic, int(op.imm)
+    if mn in ("add", "sub", "adds", "subs", "addm"):
+        return 2 * A
+    if mn in ("addi", "addsi", "slti"):
+        return A + abs(i)
+    if mn in ("neg", "abs", "and", "or", "xor", "not", "mov", "min", "max", "sra", "srai",
+              "slt", "sle", "seq", "sne"):
+        return A
+    if mn in ("andi", "ori", "xori"):
+        return max(A, 1 << abs(i).bit_length())
+    if mn in ("zext", "sext"):
+        return max(A, 1 << i)
+    if mn in ("srl", "srli"):
+        return 1 << prof.state_bits
+    if mn == "srari":
+        return A + ((1 << i) >> 1)
+    if mn == "ldi":
+        return abs(i)
+    if mn == "lui":
+        return abs(i << prof.imm_bits)
+    if mn == "slli":
+        return A << i
+    if mn in ("mul", "mulm"):
+        return A * A
+    if mn in ("mulsh", "mulshr"):
+        return A * A + (1 << i)
+    return None                            # sll, srar: always widened
+
+
+def native32(op, prof) -> bool:
+    """Whether an ALU instruction computes exactly on int32 lanes: every intermediate
+    of its template, plus the offset its bound policy adds, fits int32."""
+    A = 1 << (prof.state_bits - 1)
+    m = _magnitude(op, A, prof)
+    return m is not None and m + A <= INT32_MAX
+
+
+def rule_fits32(lr, prof) -> bool:
+    """Whether a connection's rules compute exactly on int32 lanes: every sum of
+    products (scaled by 2^D), plus rounding and the target's own value, fits int32."""
+    ranges = {"t": prof.tag_range, "w": prof.weight_range}
+    for rule in lr.rules:
+        lo, hi = ranges[rule.target]
+        if rule.worst_total(prof) + (1 << rule.denominator_bits) + max(-lo, hi) > INT32_MAX:
+            return False
+    return True
+
+
+def payload_bounds(prog, prof) -> list[int]:
+    """Per output port, the largest payload magnitude the program can send: the lint's
+    interval analysis (ucc.lint.intervals) of the register at each ``send``, with every
+    declared range widened to what the VM actually enforces (registers: the state
+    range, inputs: the payload range), clipped to the payload range."""
+    from ucc.lint.intervals import analyze
+    from ucc.lint.unit import from_object
+    unit = from_object(prog.obj, prof)
+    slo, shi = prof.state_range
+    plo, phi = prof.payload_range
+    unit.registers = [dataclasses.replace(r, lo=slo, hi=shi) for r in unit.registers]
+    unit.inputs = [dataclasses.replace(q, lo=plo, hi=phi) for q in unit.inputs]
+    res = analyze(unit)
+    n_out = max([int(op.port) + 1 for op in prog.ops if op.klass == "send"] or [0])
+    bound = [0] * n_out
+    for op in unit.ops:
+        if op.ins.klass != "send":
+            continue
+        s = res.before[op.addr]
+        if s is None:                      # unreachable
+            continue
+        lo, hi = s.regs.get(op.get("ra"), (slo, shi))
+        lo, hi = min(max(lo, plo), phi), min(max(hi, plo), phi)
+        q = op.get("pout")
+        bound[q] = max(bound[q], abs(lo), abs(hi))
+    return bound
+
+
+def accumulator_plan(net, pops, conns, prof) -> tuple[dict, dict, dict]:
+    """Which accumulator ports need int64 lanes, the payload bound of every (population,
+    output port) and the weight bound of every non-plastic connection.
+
+    A port's dendritic sum is bounded by, over its connections, the largest
+    sum_i |w_ji| * payload bound of the sender, plus the network file's injections
+    into it and the host injections int32 lanes accept (PENDING_BOUND)."""
+    pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
+    pay = {}
+    for k, ps in enumerate(pops):
+        for q, b in enumerate(payload_bounds(ps.prog, prof)):
+            pay[(k, q)] = b
+    wlo, whi = prof.weight_range
+    wmax = {}
+    total: dict = {}
+    for c, cs in enumerate(conns):
+        cn = cs.conn
+        k1, k2 = pindex[cn.pre], pindex[cn.post]
+        if cn.plastic:
+            w = max(-wlo, whi)
+            rows = [w * int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])]
+        else:
+            W = abs(cs.W.astype(object)) * cn.mask
+            wmax[c] = int(W.max()) if W.size else 0
+            rows = [int(W[j].sum()) for j in range(W.shape[0])]
+        key = (k2, int(cn.post_port))
+        total[key] = total.get(key, 0) + max(rows or [0]) * pay.get((k1, int(cn.pre_port)), 0)
+    for inj in net.injects:
+        key = (pindex[inj.pop], int(inj.port))
+        total[key] = total.get(key, 0) + abs(int(inj.value))
+    wide = {key: t + PENDING_BOUND > INT32_MAX for key, t in total.items()}
+    return wide, pay, wmax
