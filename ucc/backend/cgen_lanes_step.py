@@ -5,6 +5,8 @@ deliver, bound, every population, learning).  Each stage is a function of its ow
 the compiler's time stays linear in the size of the network."""
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 from .cgen import (I64_MAX, I64_MIN, CodegenError, _carray, _csr, _int, injection_neurons,
                    rule_inputs, rule_total)
 from .cgen_lanes import Buf, ConnPlan, PopPlan, _clip
@@ -204,8 +206,11 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     # away, and a rule whose every term has x0 sums to 0, which rounds to 0 (nearest, and
     # stochastic bits are below 2^D): only its clip check remains
     zx = "x0" in names
-    if zx:
+    if zx and syz_rows_apply(lr, stoch, cp.pre.lw.bits == 64 or rule_fits32(lr, prof)):
+        o.extend(_syz_rows(f"SYZ{c}", cp, prof, ranges, ys))
+    elif zx:
         o.extend(_synapse_macro(f"SYZ{c}", cp, prof, ranges, stoch, ys, zero_x=True))
+    if zx:
         o.append(f"        uint8_t xa[{Pn}]; if (xz) memset(xa, 0, {Pn}); else "
                  f"for (int i = 0; i < {Pn}; i++) xa[i] = ANY(LD(XV + i * LB) != 0);")
     call = (f"if (xa[i]) SYN{c}(s2, j, i); else SYZ{c}(s2, j, i);" if zx
@@ -226,6 +231,83 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     o.append("      }")
     o.append("    }")
     return o
+
+
+def _binary(lr, prof) -> tuple[str, ...]:
+    """The rule variables that are 0 or 1 (x0, uK): products with them are masks."""
+    return ("x0",) + tuple(f"u{u}" for u in rule_inputs(lr, prof)[1])
+
+
+def _u_lanes(lr, prof, T: str, Z: str, narrow: bool) -> list[str]:
+    """uK as lanes: the step's scalar broadcast; u0 is 1 at every step (a constant)."""
+    return [f"  const {T} u{u} = {Z} + " + ("1; \\" if u == 0 else
+            f"({'lane_t' if narrow else 'i64'})u{u}s; \\") for u in rule_inputs(lr, prof)[1]]
+
+
+def _rule_kind(rule, zero_x: bool) -> str:
+    """How a rule behaves on a synapse (x0 = 0 there when ``zero_x``): 'clip' (every
+    term has x0, so only its clip check is left), 'free' (its own target cancels:
+    target + (rest - u0*target) = rest, where u0 = 1 always, and rest reads neither t
+    nor w nor x0: the value is the same for the whole row), or 'other'."""
+    terms = [t for t in rule.terms if not (zero_x and "x0" in t.vars)]
+    if not terms:
+        return "clip"
+    tv = rule.target
+    own = [t for t in terms if tv in t.vars]
+    rest = [t for t in terms if tv not in t.vars]
+    if (len(own) == 1 and set(own[0].vars) <= {tv, "u0"} and own[0].coef == -1
+            and not any(v in ("t", "w", "x0") for t in rest for v in t.vars)):
+        return "free"
+    return "other"
+
+
+def syz_rows_apply(lr, stoch: bool, narrow: bool) -> bool:
+    """Whether synapses with x0 = 0 take the row path (_syz_rows): nearest rounding,
+    and every rule there 'clip' or 'free'.  Applying such rules twice gives the same
+    values and the same clips, so no second application is needed either."""
+    return (not stoch and narrow
+            and all(_rule_kind(r, True) in ("clip", "free") for r in lr.rules))
+
+
+def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
+    """The x0 = 0 synapses of a connection whose rules are all 'clip' or 'free': each
+    free rule's value and clip flag once per row (fv, fc), then per synapse a store.
+    Clip rules on int32 lanes are no-ops: ranges_ok proved t and w in range at the
+    gather, and every later write is clipped; on int64 lanes they are evaluated."""
+    c, lr, Q = cp.c, cp.cn.learning, cp.Q
+    free = [(ri, r) for ri, r in enumerate(lr.rules) if _rule_kind(r, True) == "free"]
+    off = {"t": cp.Tg, "w": cp.W}
+    o = [f"        V fv{c}[{len(free) or 1}][{Q}], fc{c}[{len(free) or 1}][{Q}];",
+         f"        for (int j = 0; j < {Q}; j++) {{"]
+    o += ["    " + x.rstrip(" \\") for x in
+          [f"  const V y{y} = LD(YV{y} + j * LB); (void)y{y}; \\" for y in ys]
+          + _u_lanes(lr, prof, "V", "ZV", True)]
+    for k, (ri, rule) in enumerate(free):
+        d = rule.denominator_bits
+        rest = SimpleNamespace(terms=[t for t in rule.terms if rule.target not in t.vars],
+                               denominator_bits=d)
+        tot = rule_total(rest, binary=_binary(lr, prof))
+        val = f"(({tot}) + {_int(1 << (d - 1))}) >> {d}" if d else f"({tot})"
+        lo, hi = ranges[rule.target]
+        o.append(f"          {{ const V nv = ZV + {val}; const V c1 = nv < {_int(lo)}, "
+                 f"c2 = nv > {_int(hi)}; fv{c}[{k}][j] = c1 ? {_int(lo)} : c2 ? {_int(hi)} "
+                 f": nv; fc{c}[{k}][j] = c1 | c2; }}")
+    o.append("        }")
+    body = [f"#define {name}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_); "
+            "const int s = s__, j = j__; V cl = ZV; \\"]
+    for k, (ri, rule) in enumerate(free):
+        body.append(f"  ST(L + {off[rule.target]} + s * LB, fv{c}[{k}][j]); "
+                    f"cl |= fc{c}[{k}][j]; CL{c} -= fc{c}[{k}][j]; \\")
+    if cp.pre.lw.bits == 64:
+        for rule in lr.rules:
+            if _rule_kind(rule, True) == "clip":
+                lo, hi = ranges[rule.target]
+                body.append(f"  {{ lane_t *px = L + {off[rule.target]} + s * LB; V nv = LD(px); "
+                            f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
+                            f"ST(px, c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv); "
+                            f"CL{c} -= c1 | c2; }} \\")
+    body.append("  chs = ANY(cl & VALID); } while (0)")
+    return o + body
 
 
 def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]:
@@ -250,8 +332,7 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
            + (Z if zero_x else wid("LD(XV + i * LB)")) + "; (void)x0; \\"]
     for y in ys:
         syn.append(f"  const {T} y{y} = {wid(f'LD(YV{y} + j * LB)')}; \\")
-    for u in rule_inputs(lr, prof)[1]:      # uK as lanes (the step's scalar, broadcast)
-        syn.append(f"  const {T} u{u} = {Z} + ({'lane_t' if narrow else 'i64'})u{u}s; \\")
+    syn += _u_lanes(lr, prof, T, Z, narrow)
 
     def apply(ch: str, count: bool) -> None:
         """The rules once on t and w (tag first), marking changes in ch."""
@@ -266,7 +347,7 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
             if zero_x and all("x0" in term.vars for term in rule.terms):
                 syn.append(f"    {{ {T} nv = {tv}; {clip} }} \\")
                 continue
-            tot = rule_total(rule, binary=("x0",))
+            tot = rule_total(rule, binary=_binary(lr, prof))
             if stoch and d:
                 syn.append(f"    {T} rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = "
                            f"synapse_bits((u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, "
