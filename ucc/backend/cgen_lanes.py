@@ -165,7 +165,8 @@ class ConnPlan:
             self.clips = buf.take(1, wide=True)
             self.mx = buf.take(self.Pn)            # memo: x0 as at the last quiet evaluation
             self.my = buf.take(T * self.Q)         # memo: traces as then
-            self.D = buf.take(-(-len(self.syn) // (buf.lw.es * buf.lw.LB)) or 1)  # changed, per synapse
+            # two lists of the synapses the last evaluation changed (int32 indices)
+            self.D = buf.take(-(-2 * 4 * len(self.syn) // (buf.lw.es * buf.lw.LB)) or 1)
 
 
 # --------------------------------------------------------------------------- programs

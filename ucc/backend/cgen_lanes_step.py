@@ -179,10 +179,11 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
         o.append(f"      const int u{u}s = (step & {_int((1 << u) - 1)}) == 0;")
         upat += f" | ((i64)u{u}s << {us.index(u)})"
     o.append(f"      const i64 upat = {upat};")
-    # Exact skipping: D[s] marks the synapses the last evaluation changed.  Every other
-    # synapse would change nothing again while its x0 column, its trace row and the uK
-    # pattern are as at that evaluation (MX, MY, mu), so a step evaluates the union of
-    # the dirty synapses, the columns whose x0 changed and the rows whose traces changed.
+    # Exact skipping: a list holds the synapses the last evaluation changed (dirty).
+    # Every other synapse would change nothing again while its x0 column, its trace row
+    # and the uK pattern are as at that evaluation (MX, MY, mu), so a step evaluates,
+    # once each, the rows whose traces changed, then the synapses of the columns whose
+    # x0 changed in the other rows, then the dirty synapses in neither.
     full = "1" if stoch else f"!g_skip || !(b->mv[{c}] && b->mu[{c}] == upat)"
     o.append(f"      const int full = {full};")
     o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0;")
@@ -198,7 +199,7 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
                        for y in ys) + ";")
     o.append("      }")
     o.append(f"      if (full || b->nd[{c}] || anyx || anyy) {{")
-    o.append(f"        uint8_t *D = (uint8_t *)(L + {cp.D});")
+    o.append(f"        int32_t *D = (int32_t *)(L + {cp.D});     /* two dirty lists */")
     o.append(f"        int nd = 0, chs = 0; V CL{c} = ZV;     /* clip events, this step */")
     ranges = {"t": prof.tag_range, "w": prof.weight_range}
     o.extend(_synapse_macro(f"SYN{c}", cp, prof, ranges, stoch, ys, zero_x=False))
@@ -215,9 +216,20 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
                  f"for (int i = 0; i < {Pn}; i++) xa[i] = ANY(LD(XV + i * LB) != 0);")
     call = (f"if (xa[i]) SYN{c}(s2, j, i); else SYZ{c}(s2, j, i);" if zx
             else f"SYN{c}(s2, j, i);")
-    o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{ const int j = c{c}_sj[s2], "
-             f"i = c{c}_si[s2]; if (full || D[s2] || cx[i] || ry[j]) {{ {call} "
-             f"D[s2] = (uint8_t)chs; nd += chs; }} }}")
+    ev = f"{{ {call} if (chs) nx[nd++] = s2; }}"
+    n = len(cp.syn)
+    o += [f"        const int32_t *pv = D + (b->dp[{c}] ? {n} : 0); "
+          f"int32_t *nx = D + (b->dp[{c}] ? 0 : {n}); b->dp[{c}] ^= 1;",
+          f"        for (int j = 0; j < {Q}; j++) if (full || ry[j]) "
+          f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ const int i = c{c}_si[s2]; "
+          f"{ev} }}",
+          "        if (!full) {",
+          f"          if (anyx) for (int i = 0; i < {Pn}; i++) if (cx[i]) "
+          f"for (int j = 0; j < {Q}; j++) {{ const int s2 = c{c}_sx[j * {Pn} + i]; "
+          f"if (s2 >= 0 && !ry[j]) {ev} }}",
+          f"          for (int k = 0; k < b->nd[{c}]; k++) {{ const int s2 = pv[k], "
+          f"j = c{c}_sj[s2], i = c{c}_si[s2]; if (!ry[j] && !cx[i]) {ev} }}",
+          "        }"]
     o.append(f"#undef SYN{c}" + (f"\n#undef SYZ{c}" if zx else ""))
     o.append(f"        STW(L + {cp.clips}, LDW(L + {cp.clips}) + WID(CL{c})); b->nd[{c}] = nd;")
     if stoch:
@@ -388,6 +400,11 @@ def _tables(cp: ConnPlan) -> list[str]:
         o.append(_carray("int32_t", f"c{c}_sj", [j for j, _ in cp.syn]))
         o.append(_carray("int32_t", f"c{c}_si", [i for _, i in cp.syn]))
         o.append(_carray("int32_t", f"c{c}_sflat", [j * Pn + i for j, i in cp.syn]))
+        # row pointers into the (row-major) synapse list, and (post, pre) -> synapse or -1
+        o.append(_carray("int32_t", f"c{c}_rp", [sum(1 for jj, _ in cp.syn if jj < j)
+                                                   for j in range(cp.Q + 1)]))
+        o.append(_carray("int32_t", f"c{c}_sx", [cp.sidx.get((j, i), -1) for j in range(cp.Q)
+                                                   for i in range(Pn)]))
     return o
 
 
@@ -398,7 +415,7 @@ def _block_struct(pplans, cplans) -> list[str]:
         "  void **P; lane_t *L; i64 A, a0, nv, s, step; int par, strict, bad;",
         "  V VALID; i64 SEED[LB], F[5 * LB]; const uint8_t *hp;",
         f"  int sd[{NP}][2], ad[{NP}], idle[{NP}], tch[{NP}];",
-        f"  int mv[{NC}], mz[{NC}], nd[{NC}]; i64 mu[{NC}];",
+        f"  int mv[{NC}], mz[{NC}], nd[{NC}], dp[{NC}]; i64 mu[{NC}];",
         "} blk_t;",
         # each stage of a step is a function of its own (small functions keep the C++
         # compiler's time linear in the network's size); BLK names the block's state
