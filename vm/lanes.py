@@ -51,6 +51,7 @@ class LanesEngine(CompiledEngine):
                                                                     self.bits)
         super().__init__(state, *args, **kw)
         self.libs = {self.bits: (self.lib, self.layout)}
+        self._called = False
         self._declare(self.lib)
 
     @staticmethod
@@ -72,6 +73,8 @@ class LanesEngine(CompiledEngine):
         """``call(lib, layout, io)`` on the int32 library, or on the int64 one when the
         int32 library refused the State (it returns before running anything)."""
         lib, layout = self.libs[self.bits]
+        io[7] = int(not self._called)          # the first call prefaults the State
+        self._called = True
         bad = call(lib, layout, io)
         if bad == OUT_OF_RANGE and self.bits == 32:
             lib, layout = self._wide()

@@ -71,14 +71,49 @@ static const VW ZW = {0};
 #define LDW(p) (*(const VW *)(p))                 /* int64 lane arrays (i64 *) */
 #define STW(p, v) (*(VW *)(p) = (v))
 #define BOOL(c) (-(c))                           /* a lane comparison (-1 / 0) as 1 / 0 */
-#if LANE_BITS == 32
+#if LANE_BITS == 32 && defined(__AVX512F__)
+#include <immintrin.h>
+/* int32 lanes to int64 and back (vpmovsxdq / vpmovqd: GCC's generic conversions of a
+   1024-bit vector go lane by lane) */
+typedef union { V v; __m256i h[2]; } V_halves;
+typedef union { VW w; __m512i q[2]; } VW_halves;
+static inline VW WID(V x) {
+  V_halves u; u.v = x; VW_halves r;
+  r.q[0] = _mm512_cvtepi32_epi64(u.h[0]); r.q[1] = _mm512_cvtepi32_epi64(u.h[1]);
+  return r.w;
+}
+static inline V NAR(VW x) {
+  VW_halves u; u.w = x; V_halves r;
+  r.h[0] = _mm512_cvtepi64_epi32(u.q[0]); r.h[1] = _mm512_cvtepi64_epi32(u.q[1]);
+  return r.v;
+}
+static inline V NEQW(VW a, VW b) {         /* a != b as narrow lanes (-1 / 0) */
+  VW_halves x, y; x.w = a; y.w = b;
+  const __mmask16 k = (__mmask16)(_mm512_cmpneq_epi64_mask(x.q[0], y.q[0])
+                                  | (_mm512_cmpneq_epi64_mask(x.q[1], y.q[1]) << 8));
+  return (V)_mm512_maskz_set1_epi32(k, -1);
+}
+static inline VW CLIPW(VW x, long long lo, long long hi) {   /* min/max per half */
+  VW_halves u; u.w = x;
+  const __m512i l = _mm512_set1_epi64(lo), h = _mm512_set1_epi64(hi);
+  u.q[0] = _mm512_min_epi64(_mm512_max_epi64(u.q[0], l), h);
+  u.q[1] = _mm512_min_epi64(_mm512_max_epi64(u.q[1], l), h);
+  return u.w;
+}
+#elif LANE_BITS == 32
 #define WID(x) __builtin_convertvector((x), VW)   /* int32 lanes to int64 and back */
 #define NAR(x) __builtin_convertvector((x), V)
-static inline VW SHL(VW x, VW s) { return (VW)((UW)x << (UW)s); }
-static inline VW SHL(VW x, long long s) { return (VW)((UW)x << s); }
+#define CLIPW(x, lo, hi) ((x) < (lo) ? (lo) : (x) > (hi) ? (hi) : (x))
+#define NEQW(a, b) NAR((a) != (b))
 #else
 #define WID(x) (x)
 #define NAR(x) (x)
+#define CLIPW(x, lo, hi) ((x) < (lo) ? (lo) : (x) > (hi) ? (hi) : (x))
+#define NEQW(a, b) ((a) != (b))
+#endif
+#if LANE_BITS == 32
+static inline VW SHL(VW x, VW s) { return (VW)((UW)x << (UW)s); }
+static inline VW SHL(VW x, long long s) { return (VW)((UW)x << s); }
 #endif
 static inline V SHL(V x, V s) { return (V)((U)x << (U)s); }
 static inline V SHL(V x, long long s) { return (V)((U)x << s); }
@@ -196,9 +231,12 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         else:                    # widened: int64 lanes, exactly as the 64-bit engine
             T, Z, narrow = "VW", "ZW", "NAR"
             ab2 = f"const VW a = WID(r{op.ra}), b = WID(r{op.rb}); (void)a; (void)b;"
+            if op.ins.policy == "sat":     # the same bound, as min/max (see CLIPW)
+                bound = f"r = CLIPW(v, {_int(Kc.lo)}, {_int(Kc.hi)});"
         s = f"  {{ {ab2} const {T} v = {Z} + ({tpl('a', 'b', int(op.imm), Kc)}); {T} r; {bound}"
         if event:
-            s += (f" const V e = m & {narrow}(r != v); if (ANY(e)) {{ STW(O{op.rd}, "
+            ne = "NEQW(r, v)" if narrow else "(r != v)"
+            s += (f" const V e = m & {ne}; if (ANY(e)) {{ STW(O{op.rd}, "
                   f"LDW(O{op.rd}) - WID(e)); chg = 1; if (strict) FAULTS(1, {addr}, e); }}")
         s += f" r{op.rd} = m ? {narrow}(r) : r{op.rd}; }}"
         o.append(s)

@@ -98,6 +98,20 @@ def _transfer(pplans, cplans, S, prof) -> list[str]:
           "      if (v < lo || v > hi) return 0; }",
           "  }",
           "  return 1;",
+          "}",
+          # the first call writes one value per page of every array it moves, on one
+          # thread: the threads of the run then take no page faults (in a VM, the
+          # copy-on-write of zero pages under several threads costs IPIs)
+          "static void prefault(void **P, i64 A) {",
+          f"  for (int r = 0; r < {len(rows)}; r++) {{",
+          "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], N = x[4];",
+          "    if (x[5] == 2) continue;",
+          "    if (kind == 1) { volatile uint8_t *g = (uint8_t *)P[x[1]] + X * A * N;",
+          "      for (i64 k = 0; k < A * N; k += 4096) g[k] = g[k]; continue; }",
+          "    volatile i64 *g = (i64 *)P[x[1]] + (kind == 0 ? X * A * N : kind == 2 ? X * A : 0);",
+          "    const i64 n = kind == 0 ? A * N : kind == 2 ? A : kind == 3 ? A * X : N;",
+          "    for (i64 k = 0; k < n; k += 512) g[k] = g[k];",
+          "  }",
           "}", ""]
     return o
 
@@ -138,22 +152,23 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
 
 def _bound_acc(pp: PopPlan, prof) -> list[str]:
     plo, phi = prof.payload_range
-    if prof.accumulator == "saturate":
-        b = f"const VW r = {_clip('v', plo, phi)};"
-    else:
-        b = (f"const VW r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)}) + "
-             f"({_int(plo)});")
     o = ["    {                    /* the step loop checked that input arrived */"]
     for q in range(pp.pin):
-        T, t, ld, st, w = (("VW", "i64", "LDW", "STW", "") if pp.accw[q] else
-                           ("V", "lane_t", "LD", "ST", "WID"))
+        wide = pp.accw[q]
+        T, t, ld, st = ("VW", "i64", "LDW", "STW") if wide else ("V", "lane_t", "LD", "ST")
+        if prof.accumulator == "saturate":     # (CLIPW: min/max; GCC splits ?: badly)
+            b = (f"const VW r = CLIPW(v, {_int(plo)}, {_int(phi)});" if wide
+                 else f"const V r = {_clip('v', plo, phi)};")
+        else:
+            b = (f"const {T} r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)})"
+                 f" + ({_int(plo)});")
         # clip events counted in cl (narrow lanes: this step's, added to the counter)
-        o.append(f"      {{ {t} *x = ({t} *)(L + {pp.acc[q]}); {T} cl = "
-                 f"{'LDW(L + ' + str(pp.accc[q]) + ')' if pp.accw[q] else 'ZV'}; "
+        cl0 = f"LDW(L + {pp.accc[q]})" if wide else "ZV"
+        end = (f"STW(L + {pp.accc[q]}, cl); }}" if wide else
+               f"STW(L + {pp.accc[q]}, LDW(L + {pp.accc[q]}) + WID(cl)); }}")
+        o.append(f"      {{ {t} *x = ({t} *)(L + {pp.acc[q]}); {T} cl = {cl0}; "
                  f"for (int n = 0; n < {pp.N}; n++) {{ const {T} v = {ld}(x + n * LB); "
-                 f"{b.replace('VW', T)} cl -= r != v; {st}(x + n * LB, r); }} "
-                 + (f"STW(L + {pp.accc[q]}, cl); }}" if pp.accw[q] else
-                    f"STW(L + {pp.accc[q]}, LDW(L + {pp.accc[q]}) + {w}(cl)); }}"))
+                 f"{b} cl -= r != v; {st}(x + n * LB, r); }} " + end)
     o.append(f"      ad[{pp.k}] = 1; }}")
     return o
 
@@ -572,7 +587,8 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
 
 
 RUNNER = r"""
-/* io: [0] step0, [1] parity, [2] strict, [3] threads, [4] agents, [5] nsteps, [6] skip;
+/* io: [0] step0, [1] parity, [2] strict, [3] threads, [4] agents, [5] nsteps, [6] skip,
+   [7] first call (prefault the State);
    faults: agents x 5 (step, kind, pop, neuron, addr), kind 0 = none */
 extern "C" int ucc_run(void **P, const i64 *io, i64 *faults);
 extern "C" int ucc_run_probed(void **P, const i64 *io, i64 *faults, const i64 *pt, i64 np,
@@ -588,6 +604,7 @@ extern "C" int ucc_run(void **P, const i64 *io, i64 *faults) {
   int nt = (int)io[3]; if (nt < 1) nt = 1;
   int bad = 0;
   g_skip = (int)io[6];
+  if (io[7]) prefault(P, A);
 #if LANE_BITS == 32
   if (!ranges_ok(P, A)) return 3;       /* a value int32 lanes cannot hold: use int64 */
 #endif
