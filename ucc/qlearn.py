@@ -185,7 +185,7 @@ def episode_scores(sim, net) -> list[str]:
 def training_summary(sim, net) -> list[str]:
     """What a training run left in the VM: turns, early stops, Q-table entries learned."""
     pol = net.policy
-    W = sim.weights(pol["connection"])
+    W = sim.weights(pol["connection"], agents=8)          # the agents shown
     init = _initial_weight(net, pol["connection"])
     lines = []
     rate = pol.get("rate")

@@ -176,12 +176,14 @@ class Simulation:
         ps.has_pending = True
 
     # ------------------------------------------------------------ synapses
-    def weights(self, conn: str) -> np.ndarray:
-        """(agents, post, pre) weights of a connection (static ones broadcast)."""
+    def weights(self, conn: str, agents: int | None = None) -> np.ndarray:
+        """(agents, post, pre) weights of a connection (static ones broadcast); only the
+        first ``agents`` agents when given."""
         cs = self._conn(conn)
+        n = self.agents if agents is None else min(agents, self.agents)
         if cs.conn.plastic:
-            return cs.W.copy()
-        return np.broadcast_to(cs.W, (self.agents,) + cs.W.shape).copy()
+            return cs.W[:n].copy()
+        return np.broadcast_to(cs.W, (n,) + cs.W.shape).copy()
 
     def tags(self, conn: str) -> np.ndarray:
         cs = self._conn(conn)

@@ -343,12 +343,20 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
 
 
 def _gate_prefix(ops, prof):
-    """(rX, port) if the program starts 'rdin rX, port; bz rX, T' and T ends the program
-    (the usual gate check), within the cycle budget; else None."""
-    if len(ops) < 2 or ops[0].klass != READ or ops[1].ins.mnemonic != "bz":
+    """(rX, port) if the program starts with the usual gate check: 'rdin rX, port;
+    bz rX, T' where T ends the program, or 'rdin rX, port; bnz rX, T; end' (what
+    ``if gate == 0 { end }`` lowers to), within the cycle budget; else None.  With the
+    port at zero such a program's only effect is rX = 0."""
+    if len(ops) < 2 or ops[0].klass != READ or ops[1].ra != ops[0].rd:
         return None
-    x, t = ops[0].rd, ops[1].target
-    if ops[1].ra != x or not (t >= len(ops) or ops[t].klass == END):
+    x, mn = ops[0].rd, ops[1].ins.mnemonic
+    if mn == "bz":
+        t = ops[1].target
+        if not (t >= len(ops) or ops[t].klass == END):
+            return None
+    elif mn == "bnz" and len(ops) > 2 and ops[2].klass == END:
+        t = 2
+    else:
         return None
     cyc = ops[0].cycles + ops[1].cycles + (ops[t].cycles if t < len(ops) else 0)
     if cyc > prof.cycle_budget:
