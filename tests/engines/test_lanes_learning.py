@@ -75,3 +75,19 @@ def test_random_programs_in_one_call_agree(prog, regs, value, learn):
     ref, lanes, comp = final_states(net, ("reference", "lanes", "compiled"), 9, (3, 5), value)
     D.assert_same(ref, lanes)
     D.assert_same(ref, comp)
+
+
+@pytest.mark.parametrize("rule", [
+    ("dt = 4*u0*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),        # the row path, clipping
+    ("dt = 3*y1 - t + 2^-1*y1", "dw = x0", "nearest"),            # a 'free' rule without u0
+    ("dt = 4*u1*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),         # uK, K >= 1, in the rest
+])
+@pytest.mark.parametrize("value", [5, 60])
+def test_row_path_rules_agree_with_reference(rule, value):
+    # on synapses with x0 = 0 a rule whose own target cancels takes one value per row;
+    # with traces near 63 it clips (the clip counters and the dirty marks then matter)
+    net = D.build(PROG, [[0, 0, 0]] * D.NREGS, D.SIZE, rule)
+    ref, lanes, comp = final_states(net, ("reference", "lanes", "compiled"), 17,
+                                    (1, 2, 30, 5), value)
+    D.assert_same(ref, lanes)
+    D.assert_same(ref, comp)

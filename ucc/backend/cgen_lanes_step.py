@@ -319,12 +319,18 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
         o.append(f"          {{ const V nv = ZV + {val}; const V c1 = nv < {_int(lo)}, "
                  f"c2 = nv > {_int(hi)}; fv{c}[{k}][j] = c1 ? {_int(lo)} : c2 ? {_int(hi)} "
                  f": nv; fc{c}[{k}][j] = c1 | c2; }}")
+    # fa: whether a lane of the row clips (then every synapse of it counts a clip and
+    # stays marked); mostly 0, so a synapse of the row path costs one store
+    o.append(f"          fa{c}[j] = ANY((ZV" + "".join(f" | fc{c}[{k}][j]" for k in range(len(free)))
+             + ") & VALID);")
     o.append("        }")
+    o.insert(1, f"        int fa{c}[{Q}];")
     body = [f"#define {name}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_); "
-            "const int s = s__, j = j__; V cl = ZV; \\"]
+            "const int s = s__, j = j__; \\"]
     for k, (ri, rule) in enumerate(free):
-        body.append(f"  ST(L + {off[rule.target]} + s * LB, fv{c}[{k}][j]); "
-                    f"cl |= fc{c}[{k}][j]; CL{c} -= fc{c}[{k}][j]; \\")
+        body.append(f"  ST(L + {off[rule.target]} + s * LB, fv{c}[{k}][j]); \\")
+    body.append(f"  chs = fa{c}[j]; if (chs) {{ "
+                + "".join(f"CL{c} -= fc{c}[{k}][j]; " for k in range(len(free))) + "} \\")
     if cp.pre.lw.bits == 64:
         for rule in lr.rules:
             if _rule_kind(rule, True) == "clip":
@@ -333,7 +339,7 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
                             f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
                             f"ST(px, c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv); "
                             f"CL{c} -= c1 | c2; }} \\")
-    body.append("  chs = ANY(cl & VALID); } while (0)")
+    body.append("  } while (0)")
     return o + body
 
 
