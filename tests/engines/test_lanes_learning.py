@@ -81,6 +81,11 @@ def test_random_programs_in_one_call_agree(prog, regs, value, learn):
     ("dt = 4*u0*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),        # the row path, clipping
     ("dt = 3*y1 - t + 2^-1*y1", "dw = x0", "nearest"),            # a 'free' rule without u0
     ("dt = 4*u1*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),         # uK, K >= 1, in the rest
+    # found in review: t*t is not the target cancelling; an x0 term beside a cancelling
+    # target is dropped on x0 = 0 synapses (it was pasted into the row loop)
+    ("dt = 2*u0*y1 - t*t", "dw = 2^-1*x0*t", "nearest"),
+    ("dt = x0*y1 + 2*u0*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),
+    ("dt = x0*w + y1 - t", "dw = x0", "nearest"),
 ])
 @pytest.mark.parametrize("value", [5, 60])
 def test_row_path_rules_agree_with_reference(rule, value):

@@ -112,6 +112,23 @@ def test_a_sum_that_needs_int64_is_wide_and_exact():
     assert sims[1].engine.bits == 32 and 64 not in sims[1].engine.libs
 
 
+def test_host_weights_within_the_bound_keep_sums_exact():
+    """Found in review: the accumulator bound took a row's weights as generated; a host
+    write within the per-weight bound then made the row sum overflow int32.  The bound
+    is now the per-weight bound times the row's synapses."""
+    net = network()
+    src = obj("src", [("send", 0, 0), ("end",)], regs=["v"], outputs=["p"])
+    dst = obj("dst", [("rdin", 0, 0), ("end",)], regs=["v"], inputs=["a"])
+    add_pop(net, "S", src, 3, init={"v": HI})
+    add_pop(net, "T", dst, 1)
+    connect(net, "S", "p", "T", "a", np.array([[127, 0, 0]]), mask=np.ones((1, 3), bool))
+    sims = [Simulation(net, agents=17, seed=1, engine=e) for e in ("reference", "lanes")]
+    for sim in sims:
+        sim.set_weights(net.connections[0].name, np.array([[127, 127, 127]]))
+        sim.run(3)
+    D.assert_same(([sims[0].snapshot()], None), ([sims[1].snapshot()], None))
+
+
 @pytest.mark.parametrize("where", ["register", "weight", "pending"])
 def test_a_value_int32_lanes_cannot_hold_runs_on_int64_lanes(where):
     """Host writes can put values outside the ranges int32 lanes assume; such a call
@@ -143,3 +160,86 @@ def test_int64_lanes_on_request(monkeypatch):
     a.run(90)
     b.run(90)
     D.assert_same(([a.snapshot()], None), ([b.snapshot()], None))
+
+
+# ------------------------------------------------------------------ uniform ports
+def _broadcast_net(inject_neurons="all"):
+    """S (1 neuron) and S2 (2) relay their input into every neuron of T's port a with the
+    same weights (a uniform port); T keeps a running sum of a and its own b (so every
+    input stays visible in the state) and sends it."""
+    from vm.spec import Inject
+    net = network()
+    relay = [("rdin", 0, 0), ("send", 0, 0), ("end",)]
+    add_pop(net, "S", obj("s", relay, regs=["v"], inputs=["a"], outputs=["p"]), 1)
+    add_pop(net, "S2", obj("s2", relay, regs=["v"], inputs=["a"], outputs=["p"]), 2)
+    t = obj("t", [("rdin", 0, 0), ("rdin", 1, 1), ("add", 2, 2, 0), ("add", 2, 2, 1),
+                  ("send", 2, 0), ("end",)],
+            regs=["x", "y", "tot"], inputs=["a", "b"], outputs=["p"])
+    add_pop(net, "T", t, 5)
+    connect(net, "S", "p", "T", "a", np.full((5, 1), 3))
+    connect(net, "S2", "p", "T", "a", np.tile([[2, -7]], (5, 1)))
+    if inject_neurons is not None:
+        net.injects.append(Inject(1, "T", 0, None if inject_neurons == "all"
+                                  else inject_neurons, 11))
+    return net
+
+
+def _uniform(net):
+    st = State(net, 1, 1)
+    pops, conns = list(st.pops.values()), list(st.conns)
+    wide, _, _ = LW.accumulator_plan(net, pops, conns, P)
+    return LW.uniform_ports(net, pops, conns, wide)
+
+
+def test_uniform_ports_found():
+    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
+    names = list(State(net, 1, 1).pops)
+    u = {(names[k], q) for k, q in _uniform(net)}
+    assert {("Ip", 0), ("Ip", 1), ("Ip", 2)} <= u
+    assert ("Op", 2) not in u                     # the plastic Q-table's port
+    assert (2, 0) in _uniform(_broadcast_net("all"))
+    assert (2, 0) not in _uniform(_broadcast_net([1, 3]))   # an injection into some
+
+
+def _run_both(net, agents, steps, host=None, big=50):
+    rng = np.random.default_rng(2)
+    sims = [Simulation(net, agents=agents, seed=1, engine=e) for e in ("reference", "lanes")]
+    for s in range(steps):
+        a = rng.integers(-big, big, (agents, 1))
+        a2 = rng.integers(-big, big, (agents, 2))
+        b = rng.integers(-5, 5, (agents, 5))
+        for sim in sims:
+            sim.inject("S", "a", a)
+            sim.inject("S2", "a", a2)
+            sim.inject("T", "b", b)
+            if host is not None:
+                host(sim, s)
+            sim.run(1 + s % 3)
+    D.assert_same(([sims[0].snapshot()], None), ([sims[1].snapshot()], None))
+    return sims[1]
+
+
+@pytest.mark.parametrize("big", [50, HI])      # HI: the sums clip (every neuron counts)
+@pytest.mark.parametrize("neurons", ["all", [1, 3], None])
+def test_uniform_ports_agree_with_reference(neurons, big):
+    lanes = _run_both(_broadcast_net(neurons), 19, 8, big=big)
+    assert 64 not in lanes.engine.libs
+    if big == HI:
+        assert lanes.state.pops["T"].acc_clips.sum() > 0
+
+
+def test_uniform_port_host_injections():
+    same = _run_both(_broadcast_net(None), 17, 6,
+                     lambda sim, s: sim.inject("T", "a", np.full((17, 5), s)))
+    assert 64 not in same.engine.libs             # the same for every neuron: stays
+    diff = _run_both(_broadcast_net(None), 17, 6,
+                     lambda sim, s: sim.inject("T", "a", np.arange(17 * 5).reshape(17, 5)))
+    assert 64 in diff.engine.libs                 # per neuron: int64 lanes hold them
+
+
+def test_uniform_port_weight_write_falls_back():
+    def write(sim, s):
+        if s == 3:
+            sim.set_weights("S->T#0", np.arange(5).reshape(5, 1))   # rows now differ
+    lanes = _run_both(_broadcast_net(None), 17, 6, write)
+    assert 64 in lanes.engine.libs

@@ -42,7 +42,7 @@ from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .cgen import (HEADER, CodegenError, K, Layout, _bound_policy, _gate_prefix, _int,
                    template, trace_index, written_before_read)
-from .lanes_width import Width, accumulator_plan, fits32, native32
+from .lanes_width import Width, accumulator_plan, fits32, native32, uniform_ports
 
 LB = 16                                   # agents per block with int32 lanes (default)
 
@@ -159,7 +159,8 @@ def _regs_used(prog) -> list[int]:
 class PopPlan:
     """Where one population's lane arrays live in the block buffer."""
 
-    def __init__(self, k, ps, prof, buf: Buf, need_traces: bool, wide_acc, pay):
+    def __init__(self, k, ps, prof, buf: Buf, need_traces: bool, wide_acc, pay,
+                 uniform=frozenset()):
         self.k, self.ps, self.lw = k, ps, buf.lw
         self.N = N = int(ps.pop.size)
         self.prog = ps.prog
@@ -177,7 +178,9 @@ class PopPlan:
         self.trc = [buf.take(1, wide=True) for _ in range(self.T)] if self.has_trace else []
         # int64 accumulators only where the dendritic sum may not fit the lanes
         self.accw = [buf.lw.bits == 64 or wide_acc.get((k, q), False) for q in range(self.pin)]
-        self.acc = [buf.take(N, wide=w) for w in self.accw]
+        # a uniform port (lanes_width.uniform_ports) holds one sum for all its neurons
+        self.accu = [(k, q) in uniform for q in range(self.pin)]
+        self.acc = [buf.take(1 if u else N, wide=w) for w, u in zip(self.accw, self.accu)]
         self.pay = [pay.get((k, q), 0) for q in range(self.pout)]     # payload bounds
         self.accc = [buf.take(1, wide=True) for _ in range(self.pin)]
         self.out = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
@@ -299,14 +302,16 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
         x, port = g
         mark = "" if x in temps else " chg |= ANY(nw != old);"
-        g = f"NAR(LDW(ACC{port} + n * LB))" if pp.accw[port] else f"LD(ACC{port} + n * LB)"
+        nb = "" if pp.accu[port] else " + n * LB"
+        g = f"NAR(LDW(ACC{port}{nb}))" if pp.accw[port] else f"LD(ACC{port}{nb})"
         o.append(f"    if (!ANY({g} & VALID)) {{ lane_t *px = R{x} + n * LB; "
                  f"const V old = LD(px), nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
     for r in pp.used:
         o.append(f"    V r{r} = LD(R{r} + n * LB);")
     for q in range(pp.pin):
         t = "i64" if pp.accw[q] else "lane_t"
-        o.append(f"    const {t} *A{q} = ACC{q} + n * LB; (void)A{q};")
+        nb = "" if pp.accu[q] else " + n * LB"
+        o.append(f"    const {t} *A{q} = ACC{q}{nb}; (void)A{q};")
     for q in range(pp.pout):
         o.append(f"    lane_t *OUT{q} = OUTB{q} + n * LB, *SNT{q} = SNTB{q} + n * LB; "
                  f"(void)OUT{q}; (void)SNT{q};")
@@ -372,7 +377,8 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
     plastic_post = {pindex[cs.conn.post] for cs in conns if cs.conn.plastic}
     buf = Buf(lw)
     wide_acc, pay, wmax = accumulator_plan(net, pops, conns, prof) if bits == 32 else ({}, {}, {})
-    pplans = [PopPlan(k, ps, prof, buf, k in plastic_post, wide_acc, pay)
+    uniform = uniform_ports(net, pops, conns, wide_acc) if bits == 32 else set()
+    pplans = [PopPlan(k, ps, prof, buf, k in plastic_post, wide_acc, pay, uniform)
               for k, ps in enumerate(pops)]
     T = max(prof.traces, 1)
     from .cgen_lanes_step import RUNNER, _block, _tables, _transfer, probe_rows

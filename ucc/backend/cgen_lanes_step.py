@@ -19,9 +19,10 @@ X_NEURON, X_SENT, X_AGENT, X_SYN, X_WEIGHTS = 0, 1, 2, 3, 4
 
 
 def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
-    """(kind, slot, x, offset, count, scatter_only, conn, wide, lo, hi) per lane array to
-    move; [lo, hi] is the range int32 lanes assume of it (ranges_ok checks it before a
-    call), the int64 range where nothing is assumed.  scatter_only 2: only checked."""
+    """(kind, slot, x, offset, count, scatter_only, conn, wide, lo, hi, stride) per lane
+    array to move; [lo, hi] is the range int32 lanes assume of it (ranges_ok checks it
+    before a call), the int64 range where nothing is assumed.  scatter_only 2: only
+    checked.  stride 0: one lane array stands for every neuron (a uniform port)."""
     no = (I64_MIN, I64_MAX)
     rows = []
     for pp in pplans:
@@ -35,8 +36,8 @@ def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
         if pp.has_trace:
             rows += [(X_AGENT, s["trace_clips"], t, off, 1, 0, 0, 1, *no)
                      for t, off in enumerate(pp.trc)]
-        rows += [(X_NEURON, s["acc"], q, off, pp.N, 1, 0, int(pp.accw[q]), *no)
-                 for q, off in enumerate(pp.acc)]
+        rows += [(X_NEURON, s["acc"], q, off, pp.N, 1, 0, int(pp.accw[q]), *no,
+                  0 if pp.accu[q] else 1) for q, off in enumerate(pp.acc)]
         if pp.lw.bits == 32:           # host injections: checked only (never gathered)
             rows += [(X_NEURON, s["pending"], q, 0, pp.N, 2, 0, 0, -PENDING_BOUND,
                       PENDING_BOUND) for q in range(pp.pin)]
@@ -57,7 +58,26 @@ def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
         elif cp.wmax is not None:      # non-plastic weights (read in place): checked only
             rows.append((X_WEIGHTS, S[("conn", cp.c)]["W"], 0, 0, cp.Q * cp.Pn, 2, 0, 0,
                          -cp.wmax, cp.wmax))
-    return rows
+    return [r + (1,) * (11 - len(r)) for r in rows]       # [10]: the neuron stride
+
+
+def _uniform_checks(pplans, cplans, S) -> list[str]:
+    """ranges_ok's part for uniform ports: the rows of their connections still identical
+    (host weight writes) and host injections the same for every neuron."""
+    o = []
+    for cp in cplans:
+        if cp.post.accu[int(cp.cn.post_port)]:
+            o.append(f"  {{ const i64 *w = (const i64 *)P[{S[('conn', cp.c)]['W']}]; "
+                     f"for (int j = 1; j < {cp.Q}; j++) for (int i = 0; i < {cp.Pn}; i++) "
+                     f"if (c{cp.c}_u0[i] >= 0 && w[j * {cp.Pn} + i] != w[i]) return 0; }}")
+    for pp in pplans:
+        for q in range(pp.pin):
+            if pp.accu[q]:
+                o.append(f"  if (((const uint8_t *)P[{S['hp']}])[{pp.k}]) {{ const i64 *pd = "
+                         f"(const i64 *)P[{S[('pop', pp.k)]['pending']}] + {q} * A * {pp.N}; "
+                         f"for (i64 a = 0; a < A; a++) for (int n = 1; n < {pp.N}; n++) "
+                         f"if (pd[a * {pp.N} + n] != pd[a * {pp.N}]) return 0; }}")
+    return o
 
 
 def _transfer(pplans, cplans, S, prof) -> list[str]:
@@ -65,7 +85,7 @@ def _transfer(pplans, cplans, S, prof) -> list[str]:
     ranges_ok: whether every value lies in the range its narrow lanes assume."""
     rows = _transfer_rows(pplans, cplans, S, prof)
     plastic = [cp for cp in cplans if cp.plastic]
-    o = ["static const int64_t XFER[][10] = {"
+    o = ["static const int64_t XFER[][11] = {"
          + ", ".join("{" + ", ".join(_int(v) for v in r) + "}" for r in rows) + "};",
          "static const int32_t *SFLAT(int c) {", "  switch (c) {"]
     o += [f"    case {cp.c}: return c{cp.c}_sflat;" for cp in plastic]
@@ -75,10 +95,10 @@ def _transfer(pplans, cplans, S, prof) -> list[str]:
           f"  for (int r = 0; r < {len(rows)}; r++) {{",
           "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], off = x[3], N = x[4];",
           "    if ((gather && x[5]) || x[5] == 2) continue;",
-          "    lane_t *ln = L + off; i64 *lw = (i64 *)(L + off);",
+          "    lane_t *ln = L + off; i64 *lw = (i64 *)(L + off); const i64 st = x[10];",
           "    if (kind == 0) { i64 *g = (i64 *)P[x[1]];",
           "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(X * A + a0 + l) * N + n];",
-          "        if (x[7]) MOVE(v, lw[n * LB + l]); else MOVE(v, ln[n * LB + l]); } }",
+          "        if (x[7]) MOVE(v, lw[n * st * LB + l]); else MOVE(v, ln[n * st * LB + l]); } }",
           "    else if (kind == 1) { uint8_t *g = (uint8_t *)P[x[1]];",
           "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { uint8_t *v = &g[(X * A + a0 + l) * N + n];",
           "        if (gather) ln[n * LB + l] = *v; else *v = (uint8_t)(ln[n * LB + l] != 0); } }",
@@ -96,7 +116,7 @@ def _transfer(pplans, cplans, S, prof) -> list[str]:
           "    for (i64 a = 0; a < (kind == 4 ? 1 : A); a++) for (i64 n = 0; n < N; n++) {",
           "      const i64 v = kind == 0 ? g[(X * A + a) * N + n] : kind == 3 ? g[a * X + sf[n]] : g[n];",
           "      if (v < lo || v > hi) return 0; }",
-          "  }",
+          "  }"] + _uniform_checks(pplans, cplans, S) + [
           "  return 1;",
           "}",
           # the first call writes one value per page of every array it moves, on one
@@ -136,6 +156,13 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
              f"const V dp = LD(DP + i * LB), nz = (LD(DS + i * LB) != 0) & (dp != 0);")
     o.append("        if (!ANY(nz)) continue;")
     wide = post.accw[qq]
+    if post.accu[qq]:                  # one sum for all post neurons: row 0's synapses
+        o.append("        const V pay = nz ? dp : ZV;")
+        o.append(f"        const int f0 = c{c}_u0[i]; if (f0 >= 0) ST(AC, LD(AC) + "
+                 f"(lane_t)W[f0] * pay);")
+        o.append(f"        tch[{post.k}] = 1; }}")
+        o.append("    }")
+        return o
     o.append(f"        const {'VW' if wide else 'V'} pay = {'WID' if wide else ''}(nz ? dp : ZV);")
     o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) {{ "
              f"{'i64' if wide else 'lane_t'} *ac = AC + c{c}_post[s2] * LB;")
@@ -166,9 +193,11 @@ def _bound_acc(pp: PopPlan, prof) -> list[str]:
         cl0 = f"LDW(L + {pp.accc[q]})" if wide else "ZV"
         end = (f"STW(L + {pp.accc[q]}, cl); }}" if wide else
                f"STW(L + {pp.accc[q]}, LDW(L + {pp.accc[q]}) + WID(cl)); }}")
+        n_arr, clip = ((1, f"cl += (r != v) & {pp.N};") if pp.accu[q] else
+                       (pp.N, "cl -= r != v;"))     # a uniform sum: N neurons clip
         o.append(f"      {{ {t} *x = ({t} *)(L + {pp.acc[q]}); {T} cl = {cl0}; "
-                 f"for (int n = 0; n < {pp.N}; n++) {{ const {T} v = {ld}(x + n * LB); "
-                 f"{b} cl -= r != v; {st}(x + n * LB, r); }} " + end)
+                 f"for (int n = 0; n < {n_arr}; n++) {{ const {T} v = {ld}(x + n * LB); "
+                 f"{b} {clip} {st}(x + n * LB, r); }} " + end)
     o.append(f"      ad[{pp.k}] = 1; }}")
     return o
 
@@ -282,7 +311,8 @@ def _rule_kind(rule, zero_x: bool) -> str:
     tv = rule.target
     own = [t for t in terms if tv in t.vars]
     rest = [t for t in terms if tv not in t.vars]
-    if (len(own) == 1 and set(own[0].vars) <= {tv, "u0"} and own[0].coef == -1
+    if (len(own) == 1 and tuple(sorted(own[0].vars)) in ((tv,), tuple(sorted((tv, "u0"))))
+            and own[0].coef == -1
             and not any(v in ("t", "w", "x0") for t in rest for v in t.vars)):
         return "free"
     return "other"
@@ -311,8 +341,8 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
           + _u_lanes(lr, prof, "V", "ZV", True)]
     for k, (ri, rule) in enumerate(free):
         d = rule.denominator_bits
-        rest = SimpleNamespace(terms=[t for t in rule.terms if rule.target not in t.vars],
-                               denominator_bits=d)
+        rest = SimpleNamespace(terms=[t for t in rule.terms if rule.target not in t.vars
+                                      and "x0" not in t.vars], denominator_bits=d)   # x0 = 0
         tot = rule_total(rest, binary=_binary(lr, prof))
         val = f"(({tot}) + {_int(1 << (d - 1))}) >> {d}" if d else f"({tot})"
         lo, hi = ranges[rule.target]
@@ -426,6 +456,9 @@ def _tables(cp: ConnPlan) -> list[str]:
                                                    for j in range(cp.Q + 1)]))
         o.append(_carray("int32_t", f"c{c}_sx", [cp.sidx.get((j, i), -1) for j in range(cp.Q)
                                                    for i in range(Pn)]))
+    if cp.post.accu[int(cp.cn.post_port)]:      # into a uniform port: row 0, per pre
+        o.append(_carray("int32_t", f"c{c}_u0", [i if cp.cn.mask[0, i] else -1
+                                                  for i in range(cp.Pn)]))
     return o
 
 
@@ -451,9 +484,10 @@ def _block_struct(pplans, cplans) -> list[str]:
 
 
 def _acc_elem(pp: PopPlan, q: int, n: str) -> str:
-    """Lane l of neuron n of accumulator port q, as an lvalue."""
+    """Lane l of neuron n of accumulator port q, as an lvalue (a uniform port holds one
+    sum for all neurons)."""
     t = "i64" if pp.accw[q] else "lane_t"
-    return f"(({t} *)(L + {pp.acc[q]}))[{n} * LB + l]"
+    return f"(({t} *)(L + {pp.acc[q]}))[{'0' if pp.accu[q] else n} * LB + l]"
 
 
 def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
@@ -466,15 +500,19 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
                            f"{buf.bytes(pp.N)}); " for q in range(pp.pout))
                  + f"sd[{k}][par] = 0; }}")
         o.append(f"  if (ad[{k}]) {{ "
-                 + "".join(f"memset(L + {pp.acc[q]}, 0, {buf.bytes(pp.N, wide=pp.accw[q])}); "
+                 + "".join(f"memset(L + {pp.acc[q]}, 0, "
+                           f"{buf.bytes(1 if pp.accu[q] else pp.N, wide=pp.accw[q])}); "
                            for q in range(pp.pin))
                  + f"ad[{k}] = 0; }}")
         sl = S[("pop", k)]
         o.append(f"  if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{sl['pending']}];")
         for q in range(pp.pin):
+            # (a uniform port's injections are the same for every neuron: ranges_ok)
+            add = f"if (n == 0) {_acc_elem(pp, q, 'n')} += *pv;" if pp.accu[q] else \
+                f"{_acc_elem(pp, q, 'n')} += *pv;"
             o.append(f"    for (int n = 0; n < {pp.N}; n++) for (int l = 0; l < nv; l++) {{ "
                      f"i64 *pv = &pend[({q} * A + a0 + l) * {pp.N} + n]; if (*pv) {{ "
-                     f"{_acc_elem(pp, q, 'n')} += *pv; *pv = 0; tch[{k}] = 1; }} }}")
+                     f"{add} *pv = 0; tch[{k}] = 1; }} }}")
         o.append("  }")
         o.append("}")
         o.append(f"STAGE bound{k}(blk_t *b) {{ BLK")
@@ -491,6 +529,8 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         pp = pplans[pindex[inj.pop]]
         port = int(inj.port)
         ns = injection_neurons(inj, pp.N, pp.pin)
+        if pp.accu[port]:                # every neuron (else the port is not uniform)
+            ns = ns[:1]
         o.append(f"  if (step == {_int(inj.step)}) {{ "
                  + "".join(f"for (int l = 0; l < nv; l++) {_acc_elem(pp, port, str(n))} += "
                            f"{_int(inj.value)}; " for n in ns)
@@ -510,8 +550,9 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
 RECORD = r"""
 /* probes recorded in C (vm.lanes.LanesEngine.run_probed): per probe a row (kind, off,
    off1, sent0, sent1, N) and an int32 output (steps, agents, N); kind 0 reads the lane
-   array at off, kind 2 the int64 lane array at off, kind 1 an output port: the payload
-   where it was sent this step, else 0 */
+   array at off, kind 2 the int64 lane array at off, kind 3 a uniform accumulator (one
+   value for all neurons), kind 1 an output port: the payload where it was sent this
+   step, else 0 */
 static const i64 *g_pt = 0; static i64 g_np = 0; static int32_t **g_outs = 0;
 static __attribute__((noinline)) void record(blk_t *b, i64 s) {
   for (i64 p = 0; p < g_np; p++) {
@@ -521,7 +562,8 @@ static __attribute__((noinline)) void record(blk_t *b, i64 s) {
     const lane_t *sn = r[0] == 1 ? b->L + (b->par ? r[4] : r[3]) : 0;
     int32_t *o = g_outs[p];
     for (i64 n = 0; n < N; n++) for (i64 l = 0; l < b->nv; l++) {
-      const i64 v = sn && !sn[n * LB + l] ? 0 : r[0] == 2 ? xw[n * LB + l] : x[n * LB + l];
+      const i64 v = sn && !sn[n * LB + l] ? 0 : r[0] == 2 ? xw[n * LB + l]
+                    : r[0] == 3 ? x[l] : x[n * LB + l];
       o[(s * b->A + b->a0 + l) * N + n] = (int32_t)v;
     }
   }
@@ -537,7 +579,8 @@ def probe_rows(pplans) -> dict:
         for r, off in pp.reg.items():
             rows[(pp.k, "reg", r)] = (0, off, 0, 0, 0, pp.N)
         for q, off in enumerate(pp.acc):
-            rows[(pp.k, "in", q)] = (2 if pp.accw[q] else 0, off, 0, 0, 0, pp.N)
+            rows[(pp.k, "in", q)] = (3 if pp.accu[q] else 2 if pp.accw[q] else 0, off, 0,
+                                     0, 0, pp.N)
         for q in range(pp.pout):
             rows[(pp.k, "out", q)] = (1, pp.out[0][q], pp.out[1][q], pp.sent[0][q],
                                       pp.sent[1][q], pp.N)

@@ -142,9 +142,11 @@ def accumulator_plan(net, pops, conns, prof) -> tuple[dict, dict, dict]:
             w = max(-wlo, whi)
             rows = [w * int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])]
         else:
+            # the bound ranges_ok checks is per weight (|w| <= wmax; the host may write
+            # weights), so a row's sum is bounded by wmax times its synapses
             W = abs(cs.W.astype(object)) * cn.mask
-            wmax[c] = int(W.max()) if W.size else 0
-            rows = [int(W[j].sum()) for j in range(W.shape[0])]
+            wmax[c] = w = int(W.max()) if W.size else 0
+            rows = [w * int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])]
         key = (k2, int(cn.post_port))
         total[key] = total.get(key, 0) + max(rows or [0]) * pay.get((k1, int(cn.pre_port)), 0)
     for inj in net.injects:
@@ -152,3 +154,31 @@ def accumulator_plan(net, pops, conns, prof) -> tuple[dict, dict, dict]:
         total[key] = total.get(key, 0) + abs(int(inj.value))
     wide = {key: t + PENDING_BOUND > INT32_MAX for key, t in total.items()}
     return wide, pay, wmax
+
+
+def uniform_ports(net, pops, conns, wide: dict) -> set:
+    """Accumulator ports whose sum is the same for every neuron of the population: every
+    connection into the port is non-plastic with identical rows (each post neuron sees
+    the same senders with the same weights: a broadcast, like the gates and the state
+    fanned out to the input layer), and no network-file injection reaches only some of
+    its neurons.  Such a port is held once per population (int32 lanes, narrow ports
+    only).  ranges_ok checks that the rows are still identical and host injections
+    uniform, else the call runs on int64 lanes, which hold every neuron's sum."""
+    from .cgen import injection_neurons
+    pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
+    ok: dict = {}
+    for cs in conns:
+        cn = cs.conn
+        key = (pindex[cn.post], int(cn.post_port))
+        rows = cn.mask.shape[0]
+        same = (not cn.plastic and rows > 1
+                and bool((cn.mask == cn.mask[0]).all())
+                and bool(((cs.W * cn.mask) == (cs.W * cn.mask)[0]).all()))
+        ok[key] = ok.get(key, True) and same
+    for inj in net.injects:
+        k = pindex[inj.pop]
+        key = (k, int(inj.port))
+        N = int(pops[k].pop.size)
+        if len(injection_neurons(inj, N, pops[k].acc.shape[0])) != N:
+            ok[key] = False
+    return {key for key, v in ok.items() if v and not wide.get(key, False)}
