@@ -5,9 +5,12 @@
 An update is one turn of the gating ring (gating.period steps, 9 for qlearn.yaml).  For
 each engine and agent count (1, 100, 10,000) the script first runs a short probe to
 estimate the rate, skips combinations whose measured run would take longer than
---budget seconds, then times Simulation.run (no probes: the compiled engine stays in C).
+--budget seconds, then times Simulation.run (no probes: the compiled engine stays in C)
+after one warm-up update.
 Compile time of the compiled and lanes engines is reported separately (cold: an empty
-cache).  Ratios are against the batched (numpy) engine and, for lanes, against compiled.
+cache).  ``lanes64`` is the lanes engine on int64 lanes (8 agents per vector, as with
+``UCC_LANES=64``); ``lanes`` uses int32 lanes (16) where the profile allows.  Ratios are
+against the batched (numpy) engine, for lanes against compiled, and lanes/lanes64.
 Not a test; numbers depend on the machine and its load.
 """
 from __future__ import annotations
@@ -25,9 +28,29 @@ sys.path.insert(0, str(ROOT))
 from vm import Simulation, load_network  # noqa: E402
 
 
+def _sim(net, engine, agents, seed):
+    """A Simulation; engine 'lanes64' is the lanes engine with UCC_LANES=64."""
+    if engine != "lanes64":
+        return Simulation(net, agents=agents, seed=seed, engine=engine)
+    old = os.environ.get("UCC_LANES")
+    os.environ["UCC_LANES"] = "64"
+    try:
+        return Simulation(net, agents=agents, seed=seed, engine="lanes")
+    finally:
+        if old is None:
+            del os.environ["UCC_LANES"]
+        else:
+            os.environ["UCC_LANES"] = old
+
+
 def rate(net, engine, agents, updates, seed=1):
-    sim = Simulation(net, agents=agents, seed=seed, engine=engine)
+    """Agent-updates per second of ``updates`` updates, after one warm-up update (the
+    first call of a C engine takes the State's page faults: whole runs, start-up
+    included, are benchmarks/speed.py's)."""
+    sim = _sim(net, engine, agents, seed)
     period = net.gating.period if net.gating else 1
+    if engine != "reference":
+        sim.run(period)
     t0 = time.perf_counter()
     sim.run(updates * period)
     dt = time.perf_counter() - t0
@@ -68,7 +91,7 @@ def main(argv=None) -> int:
     ap.add_argument("--max-updates", type=int, default=20_000,
                     help="cap per run (qlearn halts its ring at a score of 500, after which "
                          "updates are nearly free: keep runs shorter than that)")
-    ap.add_argument("--engines", default="reference,batched,compiled,lanes")
+    ap.add_argument("--engines", default="reference,batched,compiled,lanes64,lanes")
     args = ap.parse_args(argv)
     net = load_network(args.net)
     engines = args.engines.split(",")
@@ -102,7 +125,8 @@ def main(argv=None) -> int:
 
     print()
     pairs = [(a, b) for a, b in (("compiled", "batched"), ("lanes", "batched"),
-                                 ("lanes", "compiled")) if a in engines and b in engines]
+                                 ("lanes", "compiled"), ("lanes", "lanes64"))
+             if a in engines and b in engines]
     head = (f"{'agents':>7}" + "".join(f"{e:>16}" for e in engines)
             + "".join(f"{a + '/' + b:>20}" for a, b in pairs))
     print("agent-updates per second (" + Path(args.net).name + ")")
