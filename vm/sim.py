@@ -25,7 +25,8 @@ ENGINES = {"reference": ReferenceEngine, "batched": BatchedEngine,
 
 
 MAX_STATE_BYTES = 8 << 30
-LANES_MIN_AGENTS = 16        # from here on, agents in SIMD lanes beat one agent at a time
+LANES_MIN_AGENTS = 2         # from here on, agents in SIMD lanes beat one agent at a time
+                             # (qlearn.yaml: 1.5x compiled at 2 agents, 0.8x at 1)
 
 
 def auto_engines(agents: int, trace=None) -> list[str]:

@@ -1,4 +1,4 @@
-"""engine="auto" (the default of `ucc run`): lanes from 16 agents, compiled below, and a
+"""engine="auto" (the default of `ucc run`): lanes from 2 agents, compiled below, and a
 compiler that fails is a fallback, never a traceback."""
 from __future__ import annotations
 
