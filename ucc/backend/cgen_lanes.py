@@ -48,6 +48,7 @@ LB = 16                                   # agents per block with int32 lanes (d
 
 
 LB = Width(32).LB                  # agents per block with int32 lanes (the default)
+SPIKE_LIST_MIN = 16                # populations this large keep lists of who spiked
 
 POP_SLOTS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
              "acc_clips", "trace_clips")
@@ -146,6 +147,10 @@ class Buf:
         self.size += arrays * self.lw.LB * (self.lw.wide if wide else 1)
         return off
 
+    def take_ints(self, n: int) -> int:
+        """Room for n int32 (spike lists)."""
+        return self.take(-(-4 * n // (self.lw.es * self.lw.LB)))
+
     def bytes(self, arrays: int, wide: bool = False) -> int:
         """Bytes of ``arrays`` lane arrays (memset and memcpy sizes)."""
         return arrays * self.lw.LB * (8 if wide else self.lw.es)
@@ -185,6 +190,11 @@ class PopPlan:
         self.accc = [buf.take(1, wide=True) for _ in range(self.pin)]
         self.out = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
         self.sent = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
+        # a large population also lists, per port and buffer, the neurons that sent on
+        # any lane ([0] the count): deliveries and learning visit those, not all N
+        self.lists = N >= SPIKE_LIST_MIN
+        self.sl = ([[buf.take_ints(N + 1) for _ in range(self.pout)] for _ in (0, 1)]
+                   if self.lists else [])
 
 
 class ConnPlan:
@@ -202,6 +212,7 @@ class ConnPlan:
             self.Tg = buf.take(n)
             self.clips = buf.take(1, wide=True)
             self.mx = buf.take(self.Pn)            # memo: x0 as at the last quiet evaluation
+            self.ml = buf.take_ints(self.Pn + 1) if pre.lists else None   # its spike list
             self.my = buf.take(T * self.Q)         # memo: traces as then
             # two lists of the synapses the last evaluation changed (int32 indices)
             self.D = buf.take(-(-2 * 4 * len(self.syn) // (buf.lw.es * buf.lw.LB)) or 1)
@@ -258,9 +269,10 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
     elif kind == SEND:
         plo, phi = prof.payload_range
         q = int(op.port)
-        o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', plo, phi)}; "
-                 f"ST(OUT{q}, m ? w : LD(OUT{q})); ST(SNT{q}, LD(SNT{q}) | (m & 1)); "
-                 f"snd |= ANY(m); }}")
+        push = (f" if (ANY(m) && !ANY(s0)) SL{q}[1 + SL{q}[0]++] = n;" if pp.lists else "")
+        o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', plo, phi)}, s0 = LD(SNT{q}); "
+                 f"ST(OUT{q}, m ? w : LD(OUT{q})); ST(SNT{q}, s0 | (m & 1)); "
+                 f"snd |= ANY(m);{push} }}")
     elif kind == TRACE:
         idx = trace_index(op, pp.T)
         lo, hi = prof.trace_range
@@ -291,6 +303,9 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     for q in range(pp.pout):
         o.append(f"  lane_t *OUTB{q} = L + (par ? {pp.out[1][q]} : {pp.out[0][q]}), "
                  f"*SNTB{q} = L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]});")
+        if pp.lists:
+            o.append(f"  int32_t *SL{q} = (int32_t *)(L + (par ? {pp.sl[1][q]} : "
+                     f"{pp.sl[0][q]}));")
     if pp.has_trace:
         for t in range(pp.T):
             o.append(f"  lane_t *YB{t} = L + {pp.tr[t]}; i64 *YC{t} = (i64 *)(L + {pp.trc[t]}); (void)YB{t}; "

@@ -152,7 +152,14 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
          f"({'i64' if post.accw[qq] else 'lane_t'} *)(L + {post.acc[qq]});"]
     if not cp.plastic:
         o.append(f"      const i64 *W = (const i64 *)P[{S[('conn', c)]['W']}];")
-    o.append(f"      for (int i2 = 0; i2 < {npre}; i2++) {{ const int i = c{c}_pre[i2]; "
+    if pre.lists:                      # the neurons that spiked (a pre neuron without
+        # synapses here has an empty synapse range, or -1 in c_u0)
+        o.append(f"      const int32_t *SLD = (const int32_t *)(L + (par ? {pre.sl[0][pq]} : "
+                 f"{pre.sl[1][pq]}));")
+        head = "for (int i2 = 0; i2 < SLD[0]; i2++) { const int i = SLD[1 + i2]; "
+    else:
+        head = f"for (int i2 = 0; i2 < {npre}; i2++) {{ const int i = c{c}_pre[i2]; "
+    o.append(f"      {head}"
              f"const V dp = LD(DP + i * LB), nz = (LD(DS + i * LB) != 0) & (dp != 0);")
     o.append("        if (!ANY(nz)) continue;")
     wide = post.accw[qq]
@@ -213,6 +220,8 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     o = [f"    {{ /* learning, conn {c} */",
          f"      const lane_t *XV = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}); (void)XV;",
          f"      lane_t *MX = L + {cp.mx}, *MY = L + {cp.my}; (void)MX; (void)MY;",
+         *([f"      const int32_t *XL = (const int32_t *)(L + (par ? {pre.sl[0][pq]} : "
+            f"{pre.sl[1][pq]})); int32_t *ML = (int32_t *)(L + {cp.ml});"] if pre.lists else []),
          # x0 is all zero when the pre-synaptic population sent nothing last step; the
          # memo of an all-zero x0 is the flag mz alone (no copy, no compare)
          f"      const int xz = !sd[{pre.k}][par ^ 1]; (void)xz;"]
@@ -232,7 +241,15 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     o.append(f"      const int full = {full};")
     o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0;")
     o.append("      if (!full) {")
-    if "x0" in names:
+    if "x0" in names and pre.lists:
+        # the columns whose x0 may differ from the memo: the spike list and the memo's
+        each = ("for (int k = 0; k < XL[0]; k++) { const int i = XL[1 + k]; ", "}")
+        o.append(f"        memset(cx, 0, {Pn}); if (b->mz[{c}] && xz) ; else if (b->mz[{c}]) "
+                 f"{each[0]}anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); {each[1]} else {{ "
+                 f"{each[0]}anyx |= cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB)); {each[1]} "
+                 f"for (int k = 0; k < ML[0]; k++) {{ const int i = ML[1 + k]; "
+                 f"anyx |= cx[i] |= ANY(LD(MX + i * LB) != LD(XV + i * LB)); }} }}")
+    elif "x0" in names:
         o.append(f"        if (b->mz[{c}] && xz) memset(cx, 0, {Pn}); else if (b->mz[{c}]) "
                  f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); else "
                  f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB));")
@@ -256,8 +273,13 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     elif zx:
         o.extend(_synapse_macro(f"SYZ{c}", cp, prof, ranges, stoch, ys, zero_x=True))
     if zx:
-        o.append(f"        uint8_t xa[{Pn}]; if (xz) memset(xa, 0, {Pn}); else "
-                 f"for (int i = 0; i < {Pn}; i++) xa[i] = ANY(LD(XV + i * LB) != 0);")
+        if pre.lists:
+            o.append(f"        uint8_t xa[{Pn}]; memset(xa, 0, {Pn}); if (!xz) "
+                     f"for (int k = 0; k < XL[0]; k++) {{ const int i = XL[1 + k]; "
+                     f"xa[i] = ANY(LD(XV + i * LB) != 0); }}")
+        else:
+            o.append(f"        uint8_t xa[{Pn}]; if (xz) memset(xa, 0, {Pn}); else "
+                     f"for (int i = 0; i < {Pn}; i++) xa[i] = ANY(LD(XV + i * LB) != 0);")
     call = (f"if (xa[i]) SYN{c}(s2, j, i); else SYZ{c}(s2, j, i);" if zx
             else f"SYN{c}(s2, j, i);")
     ev = f"{{ {call} if (chs) nx[nd++] = s2; }}"
@@ -281,7 +303,14 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     else:
         o.append(f"        b->mv[{c}] = 1; b->mu[{c}] = upat;")
         if "x0" in names:
-            o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; memcpy(MX, XV, {pre.lw.es * pre.lw.LB * Pn}); }}")
+            if pre.lists:            # MX = XV: clear the memo's columns, copy the list's
+                o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; "
+                         f"for (int k = 0; k < ML[0]; k++) ST(MX + ML[1 + k] * LB, ZV); "
+                         f"for (int k = 0; k < XL[0]; k++) ST(MX + XL[1 + k] * LB, "
+                         f"LD(XV + XL[1 + k] * LB)); memcpy(ML, XL, 4 * (XL[0] + 1)); }}")
+            else:
+                o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; "
+                         f"memcpy(MX, XV, {pre.lw.es * pre.lw.LB * Pn}); }}")
         for y in ys:
             o.append(f"        memcpy(MY + {(y - 1) * Q} * LB, YV{y}, {pre.lw.es * pre.lw.LB * Q});")
     o.append("      }")
@@ -498,6 +527,8 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         o.append(f"  if (sd[{k}][par]) {{ "
                  + "".join(f"memset(L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]}), 0, "
                            f"{buf.bytes(pp.N)}); " for q in range(pp.pout))
+                 + "".join(f"((int32_t *)(L + (par ? {pp.sl[1][q]} : {pp.sl[0][q]})))[0] = 0; "
+                           for q in range(pp.pout) if pp.lists)
                  + f"sd[{k}][par] = 0; }}")
         o.append(f"  if (ad[{k}]) {{ "
                  + "".join(f"memset(L + {pp.acc[q]}, 0, "
@@ -601,7 +632,15 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
           "  for (int l = 0; l < LB; l++) { b->VALID[l] = l < nv ? -1 : 0; "
           f"b->SEED[l] = l < nv ? (i64)((const u64 *)P[{S['seeds']}])[a0 + l] : 0; }}",
           f"  for (int k = 0; k < {max(len(pplans), 1)}; k++) b->sd[k][0] = b->sd[k][1] = 1;",
-          "  transfer(P, A, a0, nv, L, 1);",
+          "  transfer(P, A, a0, nv, L, 1);"]
+    for pp in pplans:                 # the spike lists of the gathered sent buffers
+        if pp.lists:
+            for b in (0, 1):
+                for q in range(pp.pout):
+                    o.append(f"  {{ int32_t *sl = (int32_t *)(L + {pp.sl[b][q]}); sl[0] = 0; "
+                             f"for (int n = 0; n < {pp.N}; n++) if (ANY(LD(L + {pp.sent[b][q]} "
+                             f"+ n * LB))) sl[1 + sl[0]++] = n; }}")
+    o += [
           "  for (i64 s = 0; s < nsteps && !b->bad; s++) {",
           "    b->s = s; b->step = step0 + s; par ^= 1; b->par = par;"]
     # the cheap guards of every stage are here, so a stage with nothing to do costs no call
