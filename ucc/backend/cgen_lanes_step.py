@@ -239,16 +239,19 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     # x0 changed in the other rows, then the dirty synapses in neither.
     full = "1" if stoch else f"!g_skip || !(b->mv[{c}] && b->mu[{c}] == upat)"
     o.append(f"      const int full = {full};")
-    o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0;")
+    o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0, ncx = 0; "
+             f"int32_t lcx[{Pn}]; (void)lcx; (void)ncx;")
     o.append("      if (!full) {")
     if "x0" in names and pre.lists:
         # the columns whose x0 may differ from the memo: the spike list and the memo's
+        # (lcx lists the changed columns once each, for the column pass of the sweep)
         each = ("for (int k = 0; k < XL[0]; k++) { const int i = XL[1 + k]; ", "}")
+        mark = "if (!cx[i] && ({})) {{ cx[i] = 1; lcx[ncx++] = i; }}"
         o.append(f"        memset(cx, 0, {Pn}); if (b->mz[{c}] && xz) ; else if (b->mz[{c}]) "
-                 f"{each[0]}anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); {each[1]} else {{ "
-                 f"{each[0]}anyx |= cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB)); {each[1]} "
+                 f"{each[0]}{mark.format('ANY(LD(XV + i * LB) != 0)')} {each[1]} else {{ "
+                 f"{each[0]}{mark.format('ANY(LD(MX + i * LB) != LD(XV + i * LB))')} {each[1]} "
                  f"for (int k = 0; k < ML[0]; k++) {{ const int i = ML[1 + k]; "
-                 f"anyx |= cx[i] |= ANY(LD(MX + i * LB) != LD(XV + i * LB)); }} }}")
+                 f"{mark.format('ANY(LD(MX + i * LB) != LD(XV + i * LB))')} }} }} anyx = ncx > 0;")
     elif "x0" in names:
         o.append(f"        if (b->mz[{c}] && xz) memset(cx, 0, {Pn}); else if (b->mz[{c}]) "
                  f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); else "
@@ -290,9 +293,11 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
           f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ const int i = c{c}_si[s2]; "
           f"{ev} }}",
           "        if (!full) {",
-          f"          if (anyx) for (int i = 0; i < {Pn}; i++) if (cx[i]) "
-          f"for (int j = 0; j < {Q}; j++) {{ const int s2 = c{c}_sx[j * {Pn} + i]; "
-          f"if (s2 >= 0 && !ry[j]) {ev} }}",
+          (f"          for (int k = 0; k < ncx; k++) {{ const int i = lcx[k]; "
+           if pre.lists and "x0" in names else
+           f"          if (anyx) for (int i = 0; i < {Pn}; i++) if (cx[i]) {{ ")
+          + f"for (int j = 0; j < {Q}; j++) {{ const int s2 = c{c}_sx[j * {Pn} + i]; "
+          f"if (s2 >= 0 && !ry[j]) {ev} }} }}",
           f"          for (int k = 0; k < b->nd[{c}]; k++) {{ const int s2 = pv[k], "
           f"j = c{c}_sj[s2], i = c{c}_si[s2]; if (!ry[j] && !cx[i]) {ev} }}",
           "        }"]
