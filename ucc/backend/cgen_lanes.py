@@ -283,6 +283,26 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         o.append("  ;")
 
 
+def _branch_chains(ops, labels) -> dict:
+    """addr -> the run of conditional branches starting there that all go to the same
+    target with nothing between them and no label inside the run (the short-circuit
+    '&&' of an 'if').  A lane takes the target if any condition holds for it, as
+    branch by branch (conditions have no effects); only without cycle tracking, which
+    counts each branch a lane executes."""
+    out, k = {}, 0
+    while k < len(ops):
+        run = [ops[k]]
+        while (run[-1].klass == BRANCH and k + len(run) < len(ops)
+               and ops[k + len(run)].klass == BRANCH
+               and int(ops[k + len(run)].target) == int(run[0].target)
+               and int(ops[k + len(run)].addr) not in labels):
+            run.append(ops[k + len(run)])
+        if len(run) > 1:
+            out[int(run[0].addr)] = run
+        k += len(run)
+    return out
+
+
 def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     ops = pp.prog.ops
     n_ops = len(ops)
@@ -337,12 +357,25 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     if track:
         o.append("    V cyc = ZV;")
     body: list[str] = []
+    chains = {} if track else _branch_chains(ops, labels)
+    skip = set()
     for op in ops:
         a = int(op.addr)
+        if a in skip:
+            continue
         nl = next((x for x in labels if x > a), None)
         nxt = f"L{nl}" if nl is not None else "Lend"
         if a in labels:
             body.append(f"L{a}: m |= VALID & (tg == {a}); if (!ANY(m)) goto {nxt};")
+        if a in chains:                 # branches to one target, back to back: one test
+            run = chains[a]
+            conds = " | ".join(f"({template(x)[1](f'r{x.ra}', f'r{x.rb}', int(x.imm), Kc)})"
+                               for x in run)
+            t = int(op.target)
+            body.append(f"  {{ const V c = m & ({conds}); tg = c ? ZV + {t} : tg; m &= ~c; }} "
+                        f"if (!ANY(m)) goto {nxt};")
+            skip.update(int(x.addr) for x in run[1:])
+            continue
         _emit_op(op, nxt, pp, prof, Kc, track, body)
     o.extend("    " + line for line in body)
     o.append("    Lend:")
