@@ -2,7 +2,8 @@
 
 * :func:`load_network` – net.yaml -> :class:`Network` (docs/network.md)
 * :class:`Simulation` – the host interface (docs/vm.md)
-* engines: ``reference`` (vm.reference, the oracle) and ``batched`` (vm.batched)
+* engines (vm.sim.ENGINES, imported on first use): ``reference`` (the oracle),
+  ``batched`` (numpy), ``compiled`` (C), ``lanes`` (C++, agents in SIMD lanes)
 """
 from .faults import VMFault  # noqa: F401
 from .loader import load_network, loads_network  # noqa: F401
