@@ -1,4 +1,4 @@
-"""The ucc register-level VM: networks of microcoded neurons, two engines, one semantics.
+"""The ucc register-level VM: networks of microcoded neurons, four engines, one semantics.
 
 * :func:`load_network` – net.yaml -> :class:`Network` (docs/network.md)
 * :class:`Simulation` – the host interface (docs/vm.md)
