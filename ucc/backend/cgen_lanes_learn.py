@@ -1,0 +1,276 @@
+"""Learning in the ``lanes`` engine's C++ (see ucc.backend.cgen_lanes and
+cgen_lanes_step): one stage per plastic connection that evaluates, exactly as the
+reference, only the synapses that can change this step (rows whose traces changed,
+columns whose x0 changed, synapses the last evaluation changed), with the row path for
+rules that only clip or do not depend on their own target (docs/engines.md)."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+from .cgen import _int, rule_inputs, rule_total
+from .cgen_lanes import ConnPlan
+from .lanes_width import rule_fits32
+
+
+def _learn(cp: ConnPlan, prof) -> list[str]:
+    cn, c = cp.cn, cp.c
+    lr = cn.learning
+    pre, post = cp.pre, cp.post
+    pq = int(cn.pre_port)
+    Q, Pn = cp.Q, cp.Pn
+    stoch = lr.rounding == "stochastic"
+    names, us, ys = rule_inputs(lr, prof)
+    o = [f"    {{ /* learning, conn {c} */",
+         f"      const lane_t *XV = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}); (void)XV;",
+         f"      lane_t *MX = L + {cp.mx}, *MY = L + {cp.my}; (void)MX; (void)MY;",
+         *([f"      const int32_t *XL = (const int32_t *)(L + (par ? {pre.sl[0][pq]} : "
+            f"{pre.sl[1][pq]})); int32_t *ML = (int32_t *)(L + {cp.ml});"] if pre.lists else []),
+         # x0 is all zero when the pre-synaptic population sent nothing last step; the
+         # memo of an all-zero x0 is the flag mz alone (no copy, no compare)
+         f"      const int xz = !sd[{pre.k}][par ^ 1]; (void)xz;"]
+    for y in ys:
+        o.append(f"      const lane_t *YV{y} = L + {post.tr[y - 1]};")
+    upat = "0LL"
+    for u in us:
+        o.append(f"      const int u{u}s = (step & {_int((1 << u) - 1)}) == 0;")
+        upat += f" | ((i64)u{u}s << {us.index(u)})"
+    o.append(f"      const i64 upat = {upat};")
+    # Exact skipping: a list holds the synapses the last evaluation changed (dirty).
+    # Every other synapse would change nothing again while its x0 column, its trace row
+    # and the uK pattern are as at that evaluation (MX, MY, mu), so a step evaluates,
+    # once each, the rows whose traces changed, then the synapses of the columns whose
+    # x0 changed in the other rows, then the dirty synapses in neither.
+    full = "1" if stoch else f"!g_skip || !(b->mv[{c}] && b->mu[{c}] == upat)"
+    o.append(f"      const int full = {full};")
+    o.append(f"      uint8_t cx[{Pn}], ry[{Q}]; int anyx = 0, anyy = 0, ncx = 0; "
+             f"int32_t lcx[{Pn}]; (void)lcx; (void)ncx;")
+    o.append("      if (!full) {")
+    if "x0" in names and pre.lists:
+        # the columns whose x0 may differ from the memo: the spike list and the memo's
+        # (lcx lists the changed columns once each, for the column pass of the sweep)
+        each = ("for (int k = 0; k < XL[0]; k++) { const int i = XL[1 + k]; ", "}")
+        mark = "if (!cx[i] && ({})) {{ cx[i] = 1; lcx[ncx++] = i; }}"
+        o.append(f"        memset(cx, 0, {Pn}); if (b->mz[{c}] && xz) ; else if (b->mz[{c}]) "
+                 f"{each[0]}{mark.format('ANY(LD(XV + i * LB) != 0)')} {each[1]} else {{ "
+                 f"{each[0]}{mark.format('ANY(LD(MX + i * LB) != LD(XV + i * LB))')} {each[1]} "
+                 f"for (int k = 0; k < ML[0]; k++) {{ const int i = ML[1 + k]; "
+                 f"{mark.format('ANY(LD(MX + i * LB) != LD(XV + i * LB))')} }} }} anyx = ncx > 0;")
+    elif "x0" in names:
+        o.append(f"        if (b->mz[{c}] && xz) memset(cx, 0, {Pn}); else if (b->mz[{c}]) "
+                 f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(XV + i * LB) != 0); else "
+                 f"for (int i = 0; i < {Pn}; i++) anyx |= cx[i] = ANY(LD(MX + i * LB) != LD(XV + i * LB));")
+    else:
+        o.append(f"        memset(cx, 0, {Pn});")
+    o.append(f"        for (int j = 0; j < {Q}; j++) anyy |= ry[j] = 0"
+             + "".join(f" || ANY(LD(MY + ({(y - 1) * Q} + j) * LB) != LD(YV{y} + j * LB))"
+                       for y in ys) + ";")
+    o.append("      }")
+    o.append(f"      if (full || b->nd[{c}] || anyx || anyy) {{")
+    o.append(f"        int32_t *D = (int32_t *)(L + {cp.D});     /* two dirty lists */")
+    o.append(f"        int nd = 0, chs = 0; V CL{c} = ZV;     /* clip events, this step */")
+    ranges = {"t": prof.tag_range, "w": prof.weight_range}
+    o.extend(_synapse_macro(f"SYN{c}", cp, prof, ranges, stoch, ys, zero_x=False))
+    # x0 all zero in a column (most columns: the input layer is one-hot): x0 = 0 folds
+    # away, and a rule whose every term has x0 sums to 0, which rounds to 0 (nearest, and
+    # stochastic bits are below 2^D): only its clip check remains
+    zx = "x0" in names
+    if zx and syz_rows_apply(lr, stoch, cp.pre.lw.bits == 64 or rule_fits32(lr, prof)):
+        o.extend(_syz_rows(f"SYZ{c}", cp, prof, ranges, ys))
+    elif zx:
+        o.extend(_synapse_macro(f"SYZ{c}", cp, prof, ranges, stoch, ys, zero_x=True))
+    if zx:
+        if pre.lists:
+            o.append(f"        uint8_t xa[{Pn}]; memset(xa, 0, {Pn}); if (!xz) "
+                     f"for (int k = 0; k < XL[0]; k++) {{ const int i = XL[1 + k]; "
+                     f"xa[i] = ANY(LD(XV + i * LB) != 0); }}")
+        else:
+            o.append(f"        uint8_t xa[{Pn}]; if (xz) memset(xa, 0, {Pn}); else "
+                     f"for (int i = 0; i < {Pn}; i++) xa[i] = ANY(LD(XV + i * LB) != 0);")
+    call = (f"if (xa[i]) SYN{c}(s2, j, i); else SYZ{c}(s2, j, i);" if zx
+            else f"SYN{c}(s2, j, i);")
+    ev = f"{{ {call} if (chs) nx[nd++] = s2; }}"
+    n = len(cp.syn)
+    o += [f"        const int32_t *pv = D + (b->dp[{c}] ? {n} : 0); "
+          f"int32_t *nx = D + (b->dp[{c}] ? 0 : {n}); b->dp[{c}] ^= 1;",
+          f"        for (int j = 0; j < {Q}; j++) if (full || ry[j]) "
+          f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ const int i = c{c}_si[s2]; "
+          f"{ev} }}",
+          "        if (!full) {",
+          (f"          for (int k = 0; k < ncx; k++) {{ const int i = lcx[k]; "
+           if pre.lists and "x0" in names else
+           f"          if (anyx) for (int i = 0; i < {Pn}; i++) if (cx[i]) {{ ")
+          + f"for (int j = 0; j < {Q}; j++) {{ const int s2 = c{c}_sx[j * {Pn} + i]; "
+          f"if (s2 >= 0 && !ry[j]) {ev} }} }}",
+          f"          for (int k = 0; k < b->nd[{c}]; k++) {{ const int s2 = pv[k], "
+          f"j = c{c}_sj[s2], i = c{c}_si[s2]; if (!ry[j] && !cx[i]) {ev} }}",
+          "        }"]
+    o.append(f"#undef SYN{c}" + (f"\n#undef SYZ{c}" if zx else ""))
+    o.append(f"        STW(L + {cp.clips}, LDW(L + {cp.clips}) + WID(CL{c})); b->nd[{c}] = nd;")
+    if stoch:
+        o.append(f"        b->mv[{c}] = 0;")
+    else:
+        o.append(f"        b->mv[{c}] = 1; b->mu[{c}] = upat;")
+        if "x0" in names:
+            if pre.lists:            # MX = XV: clear the memo's columns, copy the list's
+                o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; "
+                         f"for (int k = 0; k < ML[0]; k++) ST(MX + ML[1 + k] * LB, ZV); "
+                         f"for (int k = 0; k < XL[0]; k++) ST(MX + XL[1 + k] * LB, "
+                         f"LD(XV + XL[1 + k] * LB)); memcpy(ML, XL, 4 * (XL[0] + 1)); }}")
+            else:
+                o.append(f"        if (xz) b->mz[{c}] = 1; else {{ b->mz[{c}] = 0; "
+                         f"memcpy(MX, XV, {pre.lw.es * pre.lw.LB * Pn}); }}")
+        for y in ys:
+            o.append(f"        memcpy(MY + {(y - 1) * Q} * LB, YV{y}, {pre.lw.es * pre.lw.LB * Q});")
+    o.append("      }")
+    o.append("    }")
+    return o
+
+
+def _binary(lr, prof) -> tuple[str, ...]:
+    """The rule variables that are 0 or 1 (x0, uK): products with them are masks."""
+    return ("x0",) + tuple(f"u{u}" for u in rule_inputs(lr, prof)[1])
+
+
+def _u_lanes(lr, prof, T: str, Z: str, narrow: bool) -> list[str]:
+    """uK as lanes: the step's scalar broadcast; u0 is 1 at every step (a constant)."""
+    return [f"  const {T} u{u} = {Z} + " + ("1; \\" if u == 0 else
+            f"({'lane_t' if narrow else 'i64'})u{u}s; \\") for u in rule_inputs(lr, prof)[1]]
+
+
+def _rule_kind(rule, zero_x: bool) -> str:
+    """How a rule behaves on a synapse (x0 = 0 there when ``zero_x``): 'clip' (every
+    term has x0, so only its clip check is left), 'free' (its own target cancels:
+    target + (rest - u0*target) = rest, where u0 = 1 always, and rest reads neither t
+    nor w nor x0: the value is the same for the whole row), or 'other'."""
+    terms = [t for t in rule.terms if not (zero_x and "x0" in t.vars)]
+    if not terms:
+        return "clip"
+    tv = rule.target
+    own = [t for t in terms if tv in t.vars]
+    rest = [t for t in terms if tv not in t.vars]
+    if (len(own) == 1 and tuple(sorted(own[0].vars)) in ((tv,), tuple(sorted((tv, "u0"))))
+            and own[0].coef == -1
+            and not any(v in ("t", "w", "x0") for t in rest for v in t.vars)):
+        return "free"
+    return "other"
+
+
+def syz_rows_apply(lr, stoch: bool, narrow: bool) -> bool:
+    """Whether synapses with x0 = 0 take the row path (_syz_rows): nearest rounding,
+    and every rule there 'clip' or 'free'.  Applying such rules twice gives the same
+    values and the same clips, so no second application is needed either."""
+    return (not stoch and narrow
+            and all(_rule_kind(r, True) in ("clip", "free") for r in lr.rules))
+
+
+def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
+    """The x0 = 0 synapses of a connection whose rules are all 'clip' or 'free': each
+    free rule's value and clip flag once per row (fv, fc), then per synapse a store.
+    Clip rules on int32 lanes are no-ops: ranges_ok proved t and w in range at the
+    gather, and every later write is clipped; on int64 lanes they are evaluated."""
+    c, lr, Q = cp.c, cp.cn.learning, cp.Q
+    free = [(ri, r) for ri, r in enumerate(lr.rules) if _rule_kind(r, True) == "free"]
+    off = {"t": cp.Tg, "w": cp.W}
+    o = [f"        V fv{c}[{len(free) or 1}][{Q}], fc{c}[{len(free) or 1}][{Q}];",
+         f"        for (int j = 0; j < {Q}; j++) {{"]
+    o += ["    " + x.rstrip(" \\") for x in
+          [f"  const V y{y} = LD(YV{y} + j * LB); (void)y{y}; \\" for y in ys]
+          + _u_lanes(lr, prof, "V", "ZV", True)]
+    for k, (ri, rule) in enumerate(free):
+        d = rule.denominator_bits
+        rest = SimpleNamespace(terms=[t for t in rule.terms if rule.target not in t.vars
+                                      and "x0" not in t.vars], denominator_bits=d)   # x0 = 0
+        tot = rule_total(rest, binary=_binary(lr, prof))
+        val = f"(({tot}) + {_int(1 << (d - 1))}) >> {d}" if d else f"({tot})"
+        lo, hi = ranges[rule.target]
+        o.append(f"          {{ const V nv = ZV + {val}; const V c1 = nv < {_int(lo)}, "
+                 f"c2 = nv > {_int(hi)}; fv{c}[{k}][j] = c1 ? {_int(lo)} : c2 ? {_int(hi)} "
+                 f": nv; fc{c}[{k}][j] = c1 | c2; }}")
+    # fa: whether a lane of the row clips (then every synapse of it counts a clip and
+    # stays marked); mostly 0, so a synapse of the row path costs one store
+    o.append(f"          fa{c}[j] = ANY((ZV" + "".join(f" | fc{c}[{k}][j]" for k in range(len(free)))
+             + ") & VALID);")
+    o.append("        }")
+    o.insert(1, f"        int fa{c}[{Q}];")
+    body = [f"#define {name}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_); "
+            "const int s = s__, j = j__; \\"]
+    for k, (ri, rule) in enumerate(free):
+        body.append(f"  ST(L + {off[rule.target]} + s * LB, fv{c}[{k}][j]); \\")
+    body.append(f"  chs = fa{c}[j]; if (chs) {{ "
+                + "".join(f"CL{c} -= fc{c}[{k}][j]; " for k in range(len(free))) + "} \\")
+    if cp.pre.lw.bits == 64:
+        for rule in lr.rules:
+            if _rule_kind(rule, True) == "clip":
+                lo, hi = ranges[rule.target]
+                body.append(f"  {{ lane_t *px = L + {off[rule.target]} + s * LB; V nv = LD(px); "
+                            f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
+                            f"ST(px, c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv); "
+                            f"CL{c} -= c1 | c2; }} \\")
+    body.append("  } while (0)")
+    return o + body
+
+
+def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]:
+    """One synapse (local index s, post j, pre i) over the lanes, as a macro: the rules,
+    then (nearest rounding) the idempotence check that decides its change flag.  On
+    int32 lanes whose rules might not fit int32 (:func:`rule_fits32`), the rules run on
+    int64 lanes (T = VW)."""
+    c, cn, lr = cp.c, cp.cn, cp.cn.learning
+    narrow = cp.pre.lw.bits == 64 or rule_fits32(lr, prof)
+    T, Z = ("V", "ZV") if narrow else ("VW", "ZW")
+
+    def wid(x: str) -> str:
+        return x if narrow else f"WID({x})"
+
+    def nar(x: str) -> str:
+        return x if narrow else f"NAR({x})"
+
+    syn = [f"#define {name}(s_, j_, i_) do {{ const int s__ = (s_), j__ = (j_), i__ = (i_); "
+           f"const int s = s__, j = j__, i = i__; (void)j; (void)i; \\",
+           f"  lane_t *Tg = L + {cp.Tg} + s * LB, *Wg = L + {cp.W} + s * LB; {T} ch = {Z}; \\",
+           f"  {T} t = {wid('LD(Tg)')}, w = {wid('LD(Wg)')}; const {T} x0 = "
+           + (Z if zero_x else wid("LD(XV + i * LB)")) + "; (void)x0; \\"]
+    for y in ys:
+        syn.append(f"  const {T} y{y} = {wid(f'LD(YV{y} + j * LB)')}; \\")
+    syn += _u_lanes(lr, prof, T, Z, narrow)
+
+    def apply(ch: str, count: bool) -> None:
+        """The rules once on t and w (tag first), marking changes in ch."""
+        for ri, rule in enumerate(lr.rules):
+            d = rule.denominator_bits
+            lo, hi = ranges[rule.target]
+            tv = rule.target
+            clip = (f"const {T} c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
+                    f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
+                    f"{ch} |= (c1 | c2) | (nv != {tv}); "
+                    + (f"CL{c} -= {nar('c1 | c2')}; " if count else "") + f"{tv} = nv;")
+            if zero_x and all("x0" in term.vars for term in rule.terms):
+                syn.append(f"    {{ {T} nv = {tv}; {clip} }} \\")
+                continue
+            tot = rule_total(rule, binary=_binary(lr, prof))
+            if stoch and d:
+                syn.append(f"    {T} rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = "
+                           f"synapse_bits((u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, "
+                           f"(u64)step, (u64)j, (u64)i, {d}); \\")
+                dl = f"(tot + rb{ri}) >> {d}"
+            elif d:
+                dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
+            else:
+                dl = "tot"
+            syn.append(f"    {{ const {T} tot = {Z} + ({tot}); {T} nv = {tv} + ({dl}); {clip} }} \\")
+
+    apply("ch", True)
+    syn.append(f"  ST(Tg, {nar('t')}); ST(Wg, {nar('w')}); \\")
+    if stoch:
+        syn.append(f"  chs = ANY({nar('ch')} & VALID); }} while (0)")
+    else:
+        # A synapse that changed is applied once more, in registers: when that changes
+        # nothing, its next evaluation with the same x0, traces and uK would change
+        # nothing either, so it is not marked (the step after a trace write then costs
+        # no sweep of the row it rewrote).
+        syn.append(f"  chs = 0; if (ANY({nar('ch')} & VALID)) {{ const {T} t_1 = t, w_1 = w; "
+                   f"{T} ch2 = {Z}; \\")
+        syn.append(f"    {{ {T} t = t_1, w = w_1; \\")
+        apply("ch2", False)
+        syn.append(f"    }} chs = ANY({nar('ch2')} & VALID); }} }} while (0)")
+    return syn
