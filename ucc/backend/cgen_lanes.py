@@ -196,6 +196,18 @@ class PopPlan:
         self.sl = ([[buf.take_ints(N + 1) for _ in range(self.pout)] for _ in (0, 1)]
                    if self.lists else [])
 
+    def acc_type(self, q: int) -> str:
+        """C type of accumulator port q's lane array (int64 where the sum may not fit)."""
+        return "i64" if self.accw[q] else "lane_t"
+
+    def acc_read(self, q: int, ptr: str) -> str:
+        """The narrow lanes of port q at ``ptr`` (an int64 sum is bounded: narrowing is exact)."""
+        return f"NAR(LDW({ptr}))" if self.accw[q] else f"LD({ptr})"
+
+    def acc_of(self, q: int, base: str) -> str:
+        """Neuron n's lanes of port q from its array ``base`` (one for all: uniform)."""
+        return base if self.accu[q] else f"{base} + n * LB"
+
 
 class ConnPlan:
     def __init__(self, c, cs, buf: Buf, pre: PopPlan, post: PopPlan, T: int):
@@ -264,7 +276,7 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         o.append(f"  m = ZV; goto {nxt};")
     elif kind == READ:
         q = int(op.port)
-        v = f"NAR(LDW(A{q}))" if pp.accw[q] else f"LD(A{q})"
+        v = pp.acc_read(q, f"A{q}")
         o.append(f"  r{op.rd} = m ? {v} : r{op.rd};")
     elif kind == SEND:
         plo, phi = prof.payload_range
@@ -318,7 +330,7 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
         o.append(f"  lane_t *R{r} = L + {pp.reg[r]}; i64 *O{r} = (i64 *)(L + {pp.ovf[r]}); "
                  f"(void)O{r};")
     for q in range(pp.pin):
-        t = "i64" if pp.accw[q] else "lane_t"
+        t = pp.acc_type(q)
         o.append(f"  const {t} *ACC{q} = (const {t} *)(L + {pp.acc[q]});")
     for q in range(pp.pout):
         o.append(f"  lane_t *OUTB{q} = L + (par ? {pp.out[1][q]} : {pp.out[0][q]}), "
@@ -337,16 +349,13 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
         x, port = g
         mark = "" if x in temps else " chg |= ANY(nw != old);"
-        nb = "" if pp.accu[port] else " + n * LB"
-        g = f"NAR(LDW(ACC{port}{nb}))" if pp.accw[port] else f"LD(ACC{port}{nb})"
+        g = pp.acc_read(port, pp.acc_of(port, f"ACC{port}"))
         o.append(f"    if (!ANY({g} & VALID)) {{ lane_t *px = R{x} + n * LB; "
                  f"const V old = LD(px), nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
     for r in pp.used:
         o.append(f"    V r{r} = LD(R{r} + n * LB);")
     for q in range(pp.pin):
-        t = "i64" if pp.accw[q] else "lane_t"
-        nb = "" if pp.accu[q] else " + n * LB"
-        o.append(f"    const {t} *A{q} = ACC{q}{nb}; (void)A{q};")
+        o.append(f"    const {pp.acc_type(q)} *A{q} = {pp.acc_of(q, f'ACC{q}')}; (void)A{q};")
     for q in range(pp.pout):
         o.append(f"    lane_t *OUT{q} = OUTB{q} + n * LB, *SNT{q} = SNTB{q} + n * LB; "
                  f"(void)OUT{q}; (void)SNT{q};")

@@ -147,8 +147,7 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
     o = [f"    {{ /* conn {c} (the step loop checked that the sender spiked) */",
          f"      const lane_t *DS = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]}), "
          f"*DP = L + (par ? {pre.out[0][pq]} : {pre.out[1][pq]});",
-         f"      {'i64' if post.accw[qq] else 'lane_t'} *AC = "
-         f"({'i64' if post.accw[qq] else 'lane_t'} *)(L + {post.acc[qq]});"]
+         f"      {post.acc_type(qq)} *AC = ({post.acc_type(qq)} *)(L + {post.acc[qq]});"]
     if not cp.plastic:
         o.append(f"      const i64 *W = (const i64 *)P[{S[('conn', c)]['W']}];")
     if pre.lists:                      # the neurons that spiked (a pre neuron without
@@ -255,8 +254,7 @@ def _block_struct(pplans, cplans) -> list[str]:
 def _acc_elem(pp: PopPlan, q: int, n: str) -> str:
     """Lane l of neuron n of accumulator port q, as an lvalue (a uniform port holds one
     sum for all neurons)."""
-    t = "i64" if pp.accw[q] else "lane_t"
-    return f"(({t} *)(L + {pp.acc[q]}))[{'0' if pp.accu[q] else n} * LB + l]"
+    return f"(({pp.acc_type(q)} *)(L + {pp.acc[q]}))[{'0' if pp.accu[q] else n} * LB + l]"
 
 
 def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
