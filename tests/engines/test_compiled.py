@@ -74,14 +74,9 @@ def test_idle_skipping_is_exact():
 
 
 # ------------------------------------------------------------------ the networks
-NETS = sorted(p.name for p in (ROOT / "programs").glob("*.yaml"))          # every network
-
-
-@pytest.mark.parametrize("name", NETS)
+@pytest.mark.parametrize("name", vmbuild.NETWORKS)
 def test_network_agrees_with_reference(name):
-    net = load_network(str(ROOT / "programs" / name))
-    steps = 60 if name.startswith("qlearn") else 40
-    D.assert_same(*run_engines(net, steps, agents=2, seed=5))
+    D.assert_same(*vmbuild.run_network(name, "compiled", agents=2))
 
 
 @pytest.mark.parametrize("seed", [0, 1])

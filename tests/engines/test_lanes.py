@@ -161,14 +161,9 @@ def test_non_strict_overflow_counts_agree():
 
 
 # ------------------------------------------------------------------ the networks
-NETS = sorted(p.name for p in (ROOT / "programs").glob("*.yaml"))          # every network
-
-
-@pytest.mark.parametrize("name", NETS)
+@pytest.mark.parametrize("name", vmbuild.NETWORKS)
 def test_network_agrees_with_reference(name):
-    net = load_network(str(ROOT / "programs" / name))
-    steps = 60 if name.startswith("qlearn") else 40
-    D.assert_same(*run_engines(net, steps, agents=3, seed=5))
+    D.assert_same(*vmbuild.run_network(name, "lanes", agents=3))
 
 
 @pytest.fixture(scope="module")

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import numpy as np
 
@@ -107,6 +108,19 @@ def run_engines(net, steps, injections=None, strict=False, agents=2, seed=11,
             fault = f.key()
         out.append((snaps, fault))
     return out
+
+
+ROOT = Path(__file__).resolve().parents[2]
+NETWORKS = sorted(p.name for p in (ROOT / "programs").glob("*.yaml"))   # every network
+
+
+def run_network(name, engine, agents, seed=5):
+    """A network of programs/ on the reference and ``engine`` (run_engines' results):
+    60 steps for the qlearn circuits, 40 for the others."""
+    from vm import load_network
+    net = load_network(str(ROOT / "programs" / name))
+    steps = 60 if name.startswith("qlearn") else 40
+    return run_engines(net, steps, agents=agents, seed=seed, engines=("reference", engine))
 
 
 @functools.cache
