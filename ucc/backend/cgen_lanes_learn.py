@@ -96,7 +96,7 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
           f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ const int i = c{c}_si[s2]; "
           f"{ev} }}",
           "        if (!full) {",
-          (f"          for (int k = 0; k < ncx; k++) {{ const int i = lcx[k]; "
+          ("          for (int k = 0; k < ncx; k++) { const int i = lcx[k]; "
            if pre.lists and "x0" in names else
            f"          if (anyx) for (int i = 0; i < {Pn}; i++) if (cx[i]) {{ ")
           + f"for (int j = 0; j < {Q}; j++) {{ const int s2 = c{c}_sx[j * {Pn} + i]; "
