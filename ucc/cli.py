@@ -25,6 +25,10 @@ from typing import Callable, Iterable
 # 10-17% slower at 10,000 agents on 2 cores).  Set before anything imports numpy.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+if __name__ == "__main__":           # python -m ucc.cli (the console script: ucc.boot)
+    from ucc.boot import bytecode_cache
+    bytecode_cache()
+
 import click  # noqa: E402
 
 from .diag import Diagnostic, DiagnosticError, SOURCES, render_all

@@ -44,9 +44,6 @@ from .cgen import (HEADER, CodegenError, K, Layout, _bound_policy, _gate_prefix,
                    template, trace_index, written_before_read)
 from .lanes_width import Width, accumulator_plan, fits32, native32, uniform_ports
 
-LB = 16                                   # agents per block with int32 lanes (default)
-
-
 LB = Width(32).LB                  # agents per block with int32 lanes (the default)
 SPIKE_LIST_MIN = 16                # populations this large keep lists of who spiked
 
