@@ -201,6 +201,11 @@ class PopPlan:
         """The narrow lanes of port q at ``ptr`` (an int64 sum is bounded: narrowing is exact)."""
         return f"NAR(LDW({ptr}))" if self.accw[q] else f"LD({ptr})"
 
+    def acc_now(self, q: int) -> str:
+        """Neuron n's narrow lanes of port q inside a population's function (a uniform
+        port's were read once, into ``UA{q}``, before the neuron loop)."""
+        return f"UA{q}" if self.accu[q] else self.acc_read(q, f"ACC{q} + n * LB")
+
     def acc_of(self, q: int, base: str) -> str:
         """Neuron n's lanes of port q from its array ``base`` (one for all: uniform)."""
         return base if self.accu[q] else f"{base} + n * LB"
@@ -273,8 +278,7 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         o.append(f"  m = ZV; goto {nxt};")
     elif kind == READ:
         q = int(op.port)
-        v = pp.acc_read(q, f"A{q}")
-        o.append(f"  r{op.rd} = m ? {v} : r{op.rd};")
+        o.append(f"  r{op.rd} = m ? {pp.acc_now(q)} : r{op.rd};")
     elif kind == SEND:
         plo, phi = prof.payload_range
         q = int(op.port)
@@ -329,6 +333,8 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     for q in range(pp.pin):
         t = pp.acc_type(q)
         o.append(f"  const {t} *ACC{q} = (const {t} *)(L + {pp.acc[q]});")
+        if pp.accu[q]:           # one value for every neuron: read once, not per neuron
+            o.append(f"  const V UA{q} = {pp.acc_read(q, f'ACC{q}')}; (void)UA{q};")
     for q in range(pp.pout):
         o.append(f"  lane_t *OUTB{q} = L + (par ? {pp.out[1][q]} : {pp.out[0][q]}), "
                  f"*SNTB{q} = L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]});")
@@ -346,13 +352,11 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
         x, port = g
         mark = "" if x in temps else " chg |= ANY(nw != old);"
-        g = pp.acc_read(port, pp.acc_of(port, f"ACC{port}"))
+        g = pp.acc_now(port)
         o.append(f"    if (!ANY({g} & VALID)) {{ lane_t *px = R{x} + n * LB; "
                  f"const V old = LD(px), nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
     for r in pp.used:
         o.append(f"    V r{r} = LD(R{r} + n * LB);")
-    for q in range(pp.pin):
-        o.append(f"    const {pp.acc_type(q)} *A{q} = {pp.acc_of(q, f'ACC{q}')}; (void)A{q};")
     for q in range(pp.pout):
         o.append(f"    lane_t *OUT{q} = OUTB{q} + n * LB, *SNT{q} = SNTB{q} + n * LB; "
                  f"(void)OUT{q}; (void)SNT{q};")
