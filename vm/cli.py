@@ -66,7 +66,8 @@ def _guard(fn):
               help="auto: the fastest that works (lanes from 2 agents, else compiled, "
                    "else batched; reference with --trace); reference: the plain oracle; "
                    "batched: all agents on numpy arrays; compiled: the network as C, one "
-                   "agent at a time; lanes: the network as C++, 8 agents per SIMD vector.")
+                   "agent at a time; lanes: the network as C++, 16 agents per 512-bit vector "
+                   "(int32 lanes; 8 where a value needs int64).")
 @click.option("--probe", "probes", multiple=True, metavar="POP.REG",
               help="Record a register or port every step (repeatable).")
 @click.option("--trace", is_flag=True, help="Print every instruction, register write and "

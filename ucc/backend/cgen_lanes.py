@@ -345,16 +345,22 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
         for t in range(pp.T):
             o.append(f"  lane_t *YB{t} = L + {pp.tr[t]}; i64 *YC{t} = (i64 *)(L + {pp.trc[t]}); (void)YB{t}; "
                      f"(void)YC{t};")
-    o.append(f"  for (int n = 0; n < {N}; n++) {{")
     temps = written_before_read(ops)        # temporaries cannot keep a population awake
     g = _gate_prefix(ops, prof)
+    gate_off = ""
     if g is not None:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
         x, port = g
         mark = "" if x in temps else " chg |= ANY(nw != old);"
-        g = pp.acc_now(port)
-        o.append(f"    if (!ANY({g} & VALID)) {{ lane_t *px = R{x} + n * LB; "
-                 f"const V old = LD(px), nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
+        gate_off = (f"{{ lane_t *px = R{x} + n * LB; const V old = LD(px), "
+                    f"nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
+        if pp.accu[port]:        # one gate for all neurons: tested once, before the loop
+            o.append(f"  if (!ANY(UA{port} & VALID)) {{ for (int n = 0; n < {N}; n++) "
+                     f"{gate_off} *snd_out = 0; *chg_out = chg; return; }}")
+            gate_off = ""
+    o.append(f"  for (int n = 0; n < {N}; n++) {{")
+    if gate_off:
+        o.append(f"    if (!ANY({pp.acc_now(port)} & VALID)) {gate_off}")
     for r in pp.used:
         o.append(f"    V r{r} = LD(R{r} + n * LB);")
     for q in range(pp.pout):
