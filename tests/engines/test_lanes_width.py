@@ -78,7 +78,7 @@ def test_payload_bounds_of_the_input_layer():
 def test_qlearn_accumulates_on_int32_lanes():
     net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
     st = State(net, 1, 1)
-    wide, pay, wmax = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
+    wide, pay, wmax, _, _ = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
     assert len(wide) > 10 and not any(wide.values())
     plastic = [c for c, cs in enumerate(st.conns) if cs.conn.plastic]
     assert plastic and not set(plastic) & set(wmax) and max(wmax.values()) == 8
@@ -100,7 +100,7 @@ def _fan_in_net():
 def test_a_sum_that_needs_int64_is_wide_and_exact():
     net = _fan_in_net()
     st = State(net, 1, 1)
-    wide, _, _ = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
+    wide, _, _, _, _ = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
     assert wide[(1, 0)]
     agents = 17
     v = np.array([[HI, HI] if a % 2 else [LO, HI] for a in range(agents)], dtype=np.int64)
@@ -151,6 +151,73 @@ def test_a_value_int32_lanes_cannot_hold_runs_on_int64_lanes(where):
     assert 64 in sims[1].engine.libs
 
 
+# ------------------------------------------------------------ sums that never clip
+def _relay_net(weight=1, senders=1):
+    """S relays its input (any payload) into T's port a with ``weight``; T reads a."""
+    net = network()
+    relay = [("rdin", 0, 0), ("send", 0, 0), ("end",)]
+    add_pop(net, "S", obj("s", relay, regs=["v"], inputs=["a"], outputs=["p"]), senders)
+    add_pop(net, "T", obj("t", [("rdin", 0, 0), ("end",)], regs=["x"], inputs=["a"]), 1)
+    connect(net, "S", "p", "T", "a", np.full((1, senders), weight))
+    return net
+
+
+def _plan(net):
+    st = State(net, 1, 1)
+    return LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
+
+
+def test_signed_sums_of_ports():
+    plo, phi = P.payload_range
+    plan = _plan(_relay_net())
+    assert plan.sums[(1, 0)] == (plo, phi) and LW.never_clips(plan.sums, (1, 0), P)
+    assert plan.wrange[0] == (1, 1)                # what ranges_ok accepts of the weights
+    plan = _plan(_relay_net(weight=-1))            # -1 * -2^23 leaves the range
+    assert plan.sums[(1, 0)] == (-phi, -plo) and not LW.never_clips(plan.sums, (1, 0), P)
+    assert not LW.never_clips(_plan(_relay_net(senders=2)).sums, (1, 0), P)
+    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
+    pops = list(State(net, 1, 1).pops.values())
+    sums = _plan(net).sums
+    proven = {ps.pop.name for k, ps in enumerate(pops)
+              if all(LW.never_clips(sums, (k, q), P) for q in range(ps.acc.shape[0]))}
+    # the others sum two relayed values (Ip's theta: the cartpole's and S_t's angles;
+    # Wu's v0: U + Q), or 8 x one (Tg's reward)
+    assert {ps.pop.name for ps in pops} - proven == {"Ip", "St1", "As", "Tg", "Wu"}
+
+
+@pytest.mark.parametrize("where", ["first call", "later call"])
+def test_host_injections_into_a_port_that_never_clips_are_clipped(where):
+    """A port whose sum is proven in range is still bounded at a call's first step when
+    host injections arrive (the only way its sum can leave the range)."""
+    net = _relay_net()
+    sims = [Simulation(net, agents=17, seed=1, engine=e) for e in ("reference", "lanes")]
+    big = np.array([[(1 << 28) if a % 3 else -(1 << 28)] for a in range(17)], np.int64)
+    for sim in sims:
+        if where == "later call":
+            sim.run(2)
+        sim.inject("S", "a", np.full((17, 1), HI, dtype=np.int64))
+        sim.inject("T", "a", big)
+        sim.run(3)
+    D.assert_same(([sims[0].snapshot()], None), ([sims[1].snapshot()], None))
+    assert sims[0].state.pops["T"].acc_clips.any()
+    assert sims[1].engine.bits == 32 and 64 not in sims[1].engine.libs
+
+
+def test_a_host_weight_outside_the_generated_range_runs_on_int64_lanes():
+    """The proof that T's port never clips rests on its weight being 1: a host write of
+    -1 (within |w| <= 1) lets -1 * -2^23 reach 2^23, which must clip; ranges_ok checks
+    the weights' range, so that call runs on int64 lanes, exactly."""
+    net = _relay_net()
+    sims = [Simulation(net, agents=17, seed=1, engine=e) for e in ("reference", "lanes")]
+    for sim in sims:
+        sim.set_weights(net.connections[0].name, np.array([[-1]]))
+        sim.inject("S", "a", np.full((17, 1), LO, dtype=np.int64))
+        sim.run(3)
+    D.assert_same(([sims[0].snapshot()], None), ([sims[1].snapshot()], None))
+    assert sims[0].state.pops["T"].acc_clips.any()
+    assert 64 in sims[1].engine.libs
+
+
 def test_int64_lanes_on_request(monkeypatch):
     monkeypatch.setenv("UCC_LANES", "64")
     net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
@@ -187,7 +254,7 @@ def _broadcast_net(inject_neurons="all"):
 def _uniform(net):
     st = State(net, 1, 1)
     pops, conns = list(st.pops.values()), list(st.conns)
-    wide, _, _ = LW.accumulator_plan(net, pops, conns, P)
+    wide, _, _, _, _ = LW.accumulator_plan(net, pops, conns, P)
     return LW.uniform_ports(net, pops, conns, wide)
 
 

@@ -42,7 +42,8 @@ from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .cgen import (HEADER, CodegenError, K, Layout, _bound_policy, _gate_prefix, _int,
                    template, trace_index, written_before_read)
-from .lanes_width import Width, accumulator_plan, fits32, native32, uniform_ports
+from .lanes_width import (Width, accumulator_plan, fits32, native32, never_clips,
+                          uniform_ports)
 
 LB = Width(32).LB                  # agents per block with int32 lanes (the default)
 SPIKE_LIST_MIN = 16                # populations this large keep lists of who spiked
@@ -162,7 +163,7 @@ class PopPlan:
     """Where one population's lane arrays live in the block buffer."""
 
     def __init__(self, k, ps, prof, buf: Buf, need_traces: bool, wide_acc, pay,
-                 uniform=frozenset()):
+                 uniform=frozenset(), sums=None):
         self.k, self.ps, self.lw = k, ps, buf.lw
         self.N = N = int(ps.pop.size)
         self.prog = ps.prog
@@ -183,6 +184,10 @@ class PopPlan:
         # a uniform port (lanes_width.uniform_ports) holds one sum for all its neurons
         self.accu = [(k, q) in uniform for q in range(self.pin)]
         self.acc = [buf.take(1 if u else N, wide=w) for w, u in zip(self.accw, self.accu)]
+        # a port whose sum never leaves the payload range is bounded only when host
+        # injections arrive (int32 lanes: ranges_ok checks the bounds this rests on)
+        self.noclip = [sums is not None and never_clips(sums, (k, q), prof)
+                       for q in range(self.pin)]
         self.pay = [pay.get((k, q), 0) for q in range(self.pout)]     # payload bounds
         self.accc = [buf.take(1, wide=True) for _ in range(self.pin)]
         self.out = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
@@ -440,16 +445,18 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
     pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
     plastic_post = {pindex[cs.conn.post] for cs in conns if cs.conn.plastic}
     buf = Buf(lw)
-    wide_acc, pay, wmax = accumulator_plan(net, pops, conns, prof) if bits == 32 else ({}, {}, {})
+    plan = accumulator_plan(net, pops, conns, prof) if bits == 32 else None
+    wide_acc, pay, wrange = (plan.wide, plan.pay, plan.wrange) if plan else ({}, {}, {})
     uniform = uniform_ports(net, pops, conns, wide_acc) if bits == 32 else set()
-    pplans = [PopPlan(k, ps, prof, buf, k in plastic_post, wide_acc, pay, uniform)
+    pplans = [PopPlan(k, ps, prof, buf, k in plastic_post, wide_acc, pay, uniform,
+                      plan.sums if plan else None)
               for k, ps in enumerate(pops)]
     T = max(prof.traces, 1)
     from .cgen_lanes_step import RUNNER, _block, _tables, _transfer, probe_rows
     cplans = [ConnPlan(c, cs, buf, pplans[pindex[cs.conn.pre]], pplans[pindex[cs.conn.post]], T)
               for c, cs in enumerate(conns)]
     for cp in cplans:
-        cp.wmax = wmax.get(cp.c)          # the weight bound int32 lanes assume (non-plastic)
+        cp.wrange = wrange.get(cp.c)      # the weights int32 lanes assume (non-plastic)
     out = ["#define UCC_VECTOR 1",
            HEADER.replace("#include <string.h>", "#include <string.h>\n#include <stdlib.h>"),
            f"#define LB {lw.LB}", f"#define LANE_BITS {bits}",

@@ -54,9 +54,9 @@ def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
             rows += [(X_SYN, s[f], cp.Q * cp.Pn, off, len(cp.syn), 0, cp.c, 0, *r)
                      for f, off, r in (("W", cp.W, prof.weight_range), ("T", cp.Tg, prof.tag_range))]
             rows.append((X_AGENT, s["clips"], 0, cp.clips, 1, 0, 0, 1, *no))
-        elif cp.wmax is not None:      # non-plastic weights (read in place): checked only
+        elif cp.wrange is not None:    # non-plastic weights (read in place): checked only
             rows.append((X_WEIGHTS, S[("conn", cp.c)]["W"], 0, 0, cp.Q * cp.Pn, 2, 0, 0,
-                         -cp.wmax, cp.wmax))
+                         *cp.wrange))
     return [r + (1,) * (11 - len(r)) for r in rows]       # [10]: the neuron stride
 
 
@@ -200,7 +200,8 @@ def _bound_acc(pp: PopPlan, prof) -> list[str]:
                f"STW(L + {pp.accc[q]}, LDW(L + {pp.accc[q]}) + WID(cl)); }}")
         n_arr, clip = ((1, f"cl += (r != v) & {pp.N};") if pp.accu[q] else
                        (pp.N, "cl -= r != v;"))     # a uniform sum: N neurons clip
-        o.append(f"      {{ {t} *x = ({t} *)(L + {pp.acc[q]}); {T} cl = {cl0}; "
+        guard = f"if (s == 0 && hp[{pp.k}]) " if pp.noclip[q] else ""
+        o.append(f"      {guard}{{ {t} *x = ({t} *)(L + {pp.acc[q]}); {T} cl = {cl0}; "
                  f"for (int n = 0; n < {n_arr}; n++) {{ const {T} v = {ld}(x + n * LB); "
                  f"{b} {clip} {st}(x + n * LB, r); }} " + end)
     o.append(f"      ad[{pp.k}] = 1; }}")
@@ -395,7 +396,11 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
             cond += (f" && ANY(LD(L + (par ? {cp.pre.sent[0][pq]} : {cp.pre.sent[1][pq]}) + "
                      f"{pres[0]} * LB))")
         o.append(f"    if ({cond}) deliver{cp.c}(b);")
-    o += [f"    if (b->tch[{pp.k}]) bound{pp.k}(b);" for pp in pplans]
+    # (a population whose every port never clips is bounded only when host injections
+    # arrive; otherwise its sums just become "to clear" for the next step)
+    o += [f"    if (b->tch[{pp.k}]) {{ if (s == 0 && b->hp[{pp.k}]) bound{pp.k}(b); "
+          f"else b->ad[{pp.k}] = 1; }}" if all(pp.noclip) else
+          f"    if (b->tch[{pp.k}]) bound{pp.k}(b);" for pp in pplans]
     o += [f"    if (!(g_skip && !b->tch[{pp.k}] && b->idle[{pp.k}])) {{ run{pp.k}(b); "
           f"if (b->bad) break; }}" for pp in pplans]
     o.append("    if (b->bad) break;")

@@ -15,6 +15,7 @@ a call that fails it on int64 lanes (vm.lanes).
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 from .cgen import CodegenError
 
@@ -120,40 +121,80 @@ def payload_bounds(prog, prof) -> list[int]:
     return bound
 
 
-def accumulator_plan(net, pops, conns, prof) -> tuple[dict, dict, dict]:
+class AccPlan(NamedTuple):
+    """accumulator_plan's answer, keyed by (population index, input port) or (population
+    index, output port) for ``pay``, connection index for ``wmax`` and ``wrange``."""
+    wide: dict      # the port's sum needs int64 lanes
+    pay: dict       # the payload bound of an output port
+    wmax: dict      # |w| bound of a non-plastic connection's synapses
+    wrange: dict    # [lo, hi] of its weight matrix: ranges_ok checks it (host writes)
+    sums: dict      # [lo, hi] of a port's sum without host injections
+
+
+def _term(w: tuple, p: tuple) -> tuple:
+    """[lo, hi] of one synapse's term: weight in w times payload in p, or 0 (no spike)."""
+    prods = [a * b for a in w for b in p]
+    return min(0, *prods), max(0, *prods)
+
+
+def accumulator_plan(net, pops, conns, prof) -> AccPlan:
     """Which accumulator ports need int64 lanes, the payload bound of every (population,
-    output port) and the weight bound of every non-plastic connection.
+    output port), the weight bounds of every non-plastic connection and the interval of
+    every port's sum.
 
     A port's dendritic sum is bounded by, over its connections, the largest
     sum_i |w_ji| * payload bound of the sender, plus the network file's injections
-    into it and the host injections int32 lanes accept (PENDING_BOUND)."""
+    into it; int32 lanes also accept host injections (PENDING_BOUND) into any port.
+    The signed interval (``sums``) is the same sum over terms w * p, w in the weights'
+    range (the weight range of the profile for a plastic connection) and p in the
+    sender's payloads: the send clips them to the payload range, so they lie in it and
+    within the payload bound."""
     pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
+    plo, phi = prof.payload_range
     pay = {}
     for k, ps in enumerate(pops):
         for q, b in enumerate(payload_bounds(ps.prog, prof)):
             pay[(k, q)] = b
     wlo, whi = prof.weight_range
-    wmax = {}
+    wmax, wrange = {}, {}
     total: dict = {}
+    sums: dict = {}
     for c, cs in enumerate(conns):
         cn = cs.conn
         k1, k2 = pindex[cn.pre], pindex[cn.post]
         if cn.plastic:
             w = max(-wlo, whi)
-            rows = [w * int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])]
+            wr = (wlo, whi)
         else:
-            # the bound ranges_ok checks is per weight (|w| <= wmax; the host may write
-            # weights), so a row's sum is bounded by wmax times its synapses
-            W = abs(cs.W.astype(object)) * cn.mask
-            wmax[c] = w = int(W.max()) if W.size else 0
-            rows = [w * int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])]
+            # the bound ranges_ok checks is per weight (the host may write weights), so
+            # a row's sum is bounded by the synapses' count times their weights' bound
+            W = cs.W.astype(object)
+            used = [int(v) for v in W[cn.mask]] + ([0] if not cn.mask.all() else [])
+            wmax[c] = w = max((abs(v) for v in W[cn.mask]), default=0)
+            wrange[c] = wr = (min(used, default=0), max(used, default=0))
+        counts = [int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])] or [0]
         key = (k2, int(cn.post_port))
-        total[key] = total.get(key, 0) + max(rows or [0]) * pay.get((k1, int(cn.pre_port)), 0)
+        b = pay.get((k1, int(cn.pre_port)), 0)
+        total[key] = total.get(key, 0) + w * max(counts) * b
+        lo, hi = _term(wr, (max(plo, -b), min(phi, b)))
+        slo, shi = sums.get(key, (0, 0))
+        sums[key] = (slo + lo * max(counts), shi + hi * max(counts))
     for inj in net.injects:
         key = (pindex[inj.pop], int(inj.port))
         total[key] = total.get(key, 0) + abs(int(inj.value))
+        slo, shi = sums.get(key, (0, 0))
+        sums[key] = (slo + min(0, int(inj.value)), shi + max(0, int(inj.value)))
     wide = {key: t + PENDING_BOUND > INT32_MAX for key, t in total.items()}
-    return wide, pay, wmax
+    return AccPlan(wide, pay, wmax, wrange, sums)
+
+
+def never_clips(sums: dict, key, prof) -> bool:
+    """Whether port ``key``'s sum (without host injections) always lies in the payload
+    range, so its bound clips nothing: the step code then bounds it only at a call's
+    first step when host injections arrive (docs/engines.md)."""
+    lo, hi = sums.get(key, (0, 0))
+    plo, phi = prof.payload_range
+    return plo <= lo and hi <= phi
 
 
 def uniform_ports(net, pops, conns, wide: dict) -> set:
