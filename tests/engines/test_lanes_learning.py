@@ -27,6 +27,9 @@ PROG = [("rdin", 1, 0), ("add", 1, 1, 5), ("bz", 1, 5), ("send", 1, 1), ("trace"
 RULES = [
     ("dt = 2*u0*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),           # the paper's
     ("dt = 2*u0*y1 - u0*t", "dw = 2^-1*x0*t", "stochastic"),
+    # the weight first: it reads the tag as it was before this step's update (the row
+    # path's row fill must give the x0 != 0 synapses their old tags back)
+    ("dw = 2^-1*x0*t", "dt = 2*u0*y1 - u0*t", "nearest"),
     ("dt = x0*y1 - 2^-2*t", "dw = 3*2^-2*x0*y1 + 2^-3*x0*w", "nearest"),
     ("dt = x0*y1 - 2^-2*t", "dw = 3*2^-2*x0*y1 + 2^-3*x0*w", "stochastic"),
     ("dt = 2^-1*x0", "dw = x0*t - 2^-3*w", "stochastic"),

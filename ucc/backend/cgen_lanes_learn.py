@@ -74,7 +74,8 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     # away, and a rule whose every term has x0 sums to 0, which rounds to 0 (nearest, and
     # stochastic bits are below 2^D): only its clip check remains
     zx = "x0" in names
-    if zx and syz_rows_apply(lr, stoch, cp.pre.lw.bits == 64 or rule_fits32(lr, prof)):
+    rows = zx and syz_rows_apply(lr, stoch, cp.pre.lw.bits == 64 or rule_fits32(lr, prof))
+    if rows:
         o.extend(_syz_rows(f"SYZ{c}", cp, prof, ranges, ys))
     elif zx:
         o.extend(_synapse_macro(f"SYZ{c}", cp, prof, ranges, stoch, ys, zero_x=True))
@@ -90,11 +91,13 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
             else f"SYN{c}(s2, j, i);")
     ev = f"{{ {call} if (chs) nx[nd++] = s2; }}"
     n = len(cp.syn)
+    sweep = (f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ "
+             f"const int i = c{c}_si[s2]; {ev} }}")
+    if rows and cp.pre.lw.bits == 32:
+        sweep = _row_fill(cp, sweep)
     o += [f"        const int32_t *pv = D + (b->dp[{c}] ? {n} : 0); "
           f"int32_t *nx = D + (b->dp[{c}] ? 0 : {n}); b->dp[{c}] ^= 1;",
-          f"        for (int j = 0; j < {Q}; j++) if (full || ry[j]) "
-          f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ const int i = c{c}_si[s2]; "
-          f"{ev} }}",
+          f"        for (int j = 0; j < {Q}; j++) if (full || ry[j]) {sweep}",
           "        if (!full) {",
           ("          for (int k = 0; k < ncx; k++) { const int i = lcx[k]; "
            if pre.lists and "x0" in names else
@@ -161,6 +164,32 @@ def syz_rows_apply(lr, stoch: bool, narrow: bool) -> bool:
     values and the same clips, so no second application is needed either."""
     return (not stoch and narrow
             and all(_rule_kind(r, True) in ("clip", "free") for r in lr.rules))
+
+
+def _row_fill(cp, sweep: str) -> str:
+    """A row's sweep on the row path (int32 lanes), when no lane of the row clips (fa
+    0): there an x0 = 0 synapse's evaluation is a store of the row's values and marks
+    nothing.  So the x0 != 0 synapses' targets are saved, every synapse of the row gets
+    the row's values (one store each, no per-synapse test), and the saved synapses get
+    their targets back and are evaluated as usual.  (Their order in the dirty list
+    differs from the sweep's; the list is a set: each synapse's evaluation reads only
+    its own values, its column's x0 and its row's traces.)  A row that clips takes the
+    sweep synapse by synapse."""
+    c, Pn, lr = cp.c, cp.Pn, cp.cn.learning
+    free = [r.target for r in lr.rules if _rule_kind(r, True) == "free"]
+    off = {"t": cp.Tg, "w": cp.W}
+    cand = ("for (int k = 0; k < XL[0]; k++) { const int i = XL[1 + k]; " if cp.pre.lists
+            else f"for (int i = 0; i < {Pn}; i++) {{ ")
+    save = "".join(f"sv[ns][{k}] = LD(L + {off[t]} + s2 * LB); " for k, t in enumerate(free))
+    fill = "".join(f"ST(L + {off[t]} + s2 * LB, fv{c}[{k}][j]); " for k, t in enumerate(free))
+    back = "".join(f"ST(L + {off[t]} + s2 * LB, sv[q][{k}]); " for k, t in enumerate(free))
+    return (f"{{ if (fa{c}[j]) {sweep} else {{ "
+            f"int ns = 0; int32_t sl[{Pn}]; V sv[{Pn}][{len(free) or 1}]; "
+            f"if (!xz) {cand}if (xa[i]) {{ const int s2 = c{c}_sx[j * {Pn} + i]; "
+            f"if (s2 >= 0) {{ {save}sl[ns++] = s2; }} }} }} "
+            f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ {fill}}} "
+            f"for (int q = 0; q < ns; q++) {{ const int s2 = sl[q], i = c{c}_si[s2]; {back}"
+            f"SYN{c}(s2, j, i); if (chs) nx[nd++] = s2; }} }} }}")
 
 
 def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
