@@ -20,7 +20,8 @@ compiled engine's libraries), so a second start-up reads them back instead:
   directory is always safe.
 
 Callers: ``ucc.frontend.compile_file_cached`` (``.uc`` objects, checked against every
-included file), ``vm.yamlnode.compose`` (YAML node trees) and ``vm.loader`` (rules).
+included file), ``vm.yamlnode.compose`` (YAML node trees), ``vm.loader`` (rules) and
+``ucc.backend.cgen_lanes.generate_cached`` (the lanes engine's C++ and layout).
 """
 from __future__ import annotations
 

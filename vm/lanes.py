@@ -47,8 +47,8 @@ class LanesEngine(CompiledEngine):
 
     def __init__(self, state, *args, **kw):
         self.bits = lane_bits(state.net.profile)
-        self.codegen = lambda net, pops, conns: cgen_lanes.generate(net, pops, conns,
-                                                                    self.bits)
+        self.codegen = lambda net, pops, conns: cgen_lanes.generate_cached(net, pops, conns,
+                                                                           self.bits)
         super().__init__(state, *args, **kw)
         self.libs = {self.bits: (self.lib, self.layout)}
         self._called = False
@@ -63,7 +63,7 @@ class LanesEngine(CompiledEngine):
     def _wide(self):
         """The int64 library and its layout (same pointer table), built on first need."""
         if 64 not in self.libs:
-            src, layout = cgen_lanes.generate(self.st.net, self.pops, self.conns, 64)
+            src, layout = cgen_lanes.generate_cached(self.st.net, self.pops, self.conns, 64)
             lib, _ = build(src, self.flags)
             self._declare(lib)
             self.libs[64] = (lib, layout)

@@ -473,3 +473,46 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
     out.append(RUNNER)
     L.probe_rows = probe_rows(pplans)          # for vm.lanes.LanesEngine.run_probed
     return "\n".join(out) + "\n", L
+
+
+def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
+    """Everything :func:`generate` reads, as bytes (the start-up cache's key): the chip
+    profile, the network file's injections, per population its name, size and program
+    (the object, with the names and initial values the loader added), per connection
+    its ends, mask, current and initial weights and learning.  A test perturbs each of
+    them and checks that the key changes (tests/engines/test_lanes_cache.py)."""
+    import pickle
+    from ucc.cache import profile_fingerprint
+
+    parts = [b"bits %d" % bits, profile_fingerprint(net.profile).encode(),
+             repr([(i.step, i.pop, i.port, i.neurons, i.value) for i in net.injects]).encode()]
+    objs: dict = {}
+    for ps in pops:
+        pr = ps.prog
+        if id(pr.obj) not in objs:
+            objs[id(pr.obj)] = pickle.dumps(pr.obj, protocol=pickle.HIGHEST_PROTOCOL)
+        parts += [objs[id(pr.obj)], repr((ps.pop.name, ps.pop.size, pr.path, pr.init,
+                                          pr.reg_index, pr.reg_kind, pr.inputs, pr.outputs,
+                                          ps.acc.shape, ps.out.shape)).encode()]
+    for cs in conns:
+        cn = cs.conn
+        parts += [repr((cn.name, cn.pre, cn.pre_port, cn.post, cn.post_port, cn.index,
+                        cn.mask.shape, cs.W.shape, cn.weights.shape)).encode(),
+                  cn.mask.tobytes(), cs.W.tobytes(), cn.weights.tobytes(),
+                  pickle.dumps(cn.learning, protocol=pickle.HIGHEST_PROTOCOL)]
+    return b"\0".join(b"%d:" % len(x) + x for x in parts)
+
+
+def generate_cached(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]:
+    """:func:`generate` through the start-up cache (ucc/cache.py): the same source and
+    layout, read back in ~1 ms instead of generated in ~25-45 ms (qlearn.yaml)."""
+    from ucc import cache
+
+    k = cache.key("lanes-source", codegen_inputs(net, pops, conns, bits))
+    hit = cache.load("lanes-source", k)
+    if isinstance(hit, tuple) and len(hit) == 2 and isinstance(hit[0], str):
+        return hit
+    out = generate(net, pops, conns, bits)
+    cache.store("lanes-source", k, out)
+    return out
+
