@@ -85,9 +85,5 @@ def evaluate(code, seeds: np.ndarray, size: int, bits: int) -> np.ndarray:
     v = np.broadcast_to(np.asarray(v, dtype=object), (agents, size))
     half = 1 << (bits - 1)
     full = 1 << bits
-    out = np.empty((agents, size), dtype=np.int64)
-    flat = v.reshape(-1)
-    res = out.reshape(-1)
-    for k, x in enumerate(flat):
-        res[k] = (int(x) + half) % full - half
-    return out
+    # Python integers element by element (object arrays), then exact int64
+    return ((v + half) % full - half).astype(np.int64)

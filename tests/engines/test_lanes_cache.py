@@ -100,6 +100,12 @@ def _learning(parse_rule):
     return Learning([parse_rule("dt = 2*u0*y1 - u0*t", P), parse_rule("dw = 2^-1*x0*t", P)])
 
 
+def test_the_key_does_not_depend_on_the_agents():
+    """(A State's arrays hold every agent; the code holds none: one entry serves all.)"""
+    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
+    assert _key(net, state=State(net, 3, 1)) == _key(net, state=State(net, 40, 2))
+
+
 @pytest.mark.parametrize("change", _perturbations(), ids=lambda f: f.__name__)
 def test_every_input_changes_the_key(change):
     net = _net()

@@ -493,12 +493,14 @@ def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
             objs[id(pr.obj)] = pickle.dumps(pr.obj, protocol=pickle.HIGHEST_PROTOCOL)
         parts += [objs[id(pr.obj)], repr((ps.pop.name, ps.pop.size, pr.path, pr.init,
                                           pr.reg_index, pr.reg_kind, pr.inputs, pr.outputs,
-                                          ps.acc.shape, ps.out.shape)).encode()]
+                                          ps.acc.shape[0], ps.out.shape[0])).encode()]
     for cs in conns:
         cn = cs.conn
+        # (a plastic connection's cs.W is per-agent state, which the code never holds)
+        W = cn.weights if cn.plastic else cs.W
         parts += [repr((cn.name, cn.pre, cn.pre_port, cn.post, cn.post_port, cn.index,
-                        cn.mask.shape, cs.W.shape, cn.weights.shape)).encode(),
-                  cn.mask.tobytes(), cs.W.tobytes(), cn.weights.tobytes(),
+                        cn.mask.shape, W.shape, cn.weights.shape)).encode(),
+                  cn.mask.tobytes(), W.tobytes(), cn.weights.tobytes(),
                   pickle.dumps(cn.learning, protocol=pickle.HIGHEST_PROTOCOL)]
     return b"\0".join(b"%d:" % len(x) + x for x in parts)
 
