@@ -7,9 +7,10 @@ What a user compares ucc with is a plain tabular Q-learner in Python against
 gymnasium's CartPole, written the usual way; this file carries its own copy
 (:func:`plain_learner`) and measures it first, on the same machine, in the same run.
 Every ucc figure is a whole command (start-up included), timed from outside.
-Not a timed test: the machine is shared and noisy, so read the ratios.  Each figure,
-the plain learner's included, is the best of ``--repeat`` runs (default 3), the same
-treatment for both sides.
+Not a timed test: the machine is shared and noisy, so read the ratios.  The two ratio
+targets are measured in ``--rounds`` rounds (default 5), each the plain learner and
+then both ucc runs back to back; a target's ratio is the median of its rounds' ratios
+(printed with their range), so a slow or fast spell of the machine moves both sides.
 """
 from __future__ import annotations
 
@@ -71,9 +72,17 @@ def timed(cmd: list[str]) -> tuple[float, int]:
     return dt, max(peak, before)
 
 
-def row(name: str, figure: str, ratio: float, need: float, unit: str = "x") -> None:
+def row(name: str, figure: str, ratio: float, need: float, unit: str = "x",
+        spread: str = "") -> None:
     ok = "met" if ratio >= need else "NOT met"
-    print(f"{name:<58} {figure:>26}   {ratio:8.2f}{unit} (target {need:g}{unit}: {ok})")
+    print(f"{name:<58} {figure:>26}   {ratio:8.2f}{unit} (target {need:g}{unit}: {ok})"
+          + (f"  {spread}" if spread else ""))
+
+
+def median(xs: list[float]) -> float:
+    xs = sorted(xs)
+    n = len(xs)
+    return xs[n // 2] if n % 2 else (xs[n // 2 - 1] + xs[n // 2]) / 2
 
 
 def main() -> None:
@@ -81,25 +90,40 @@ def main() -> None:
     ap.add_argument("--full", action="store_true", help="also run the full reproduction")
     ap.add_argument("--agents", type=int, default=10000)
     ap.add_argument("--updates", type=int, default=300, help="updates for the batched run")
-    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs per figure")
+    ap.add_argument("--rounds", "--repeat", dest="rounds", type=int, default=5,
+                    help="rounds of the ratio targets (each: the plain learner, then the "
+                         "two ucc runs); the ratio is the median of the rounds' ratios")
     args = ap.parse_args()
-
-    def best(f):
-        return min(f() for _ in range(max(1, args.repeat)))
+    rounds = max(1, args.rounds)
 
     net = str(ROOT / "programs" / "qlearn.yaml")
     print(f"machine: {os.cpu_count()} cores; load {os.getloadavg()[0]:.2f}")
-    base = -best(lambda: -plain_learner())
-    print(f"plain Python + gymnasium Q-learner: {base:,.0f} updates/s "
-          f"({1e6 / base:.1f} us per update)\n")
     timed(UCC + ["run", net, "--updates", "10"])       # warm the caches: compiled engine,
     timed(UCC + ["run", net, "--updates", "1", "--agents", "16"])   # lanes engine
-    # 1. batched training
-    dt = best(lambda: timed(UCC + ["run", net, "--agents", str(args.agents), "--updates",
-                                   str(args.updates)])[0])
-    rate = args.agents * args.updates / dt
-    row(f"1. {args.agents:,} agents x {args.updates} updates, whole `ucc run`",
-        f"{rate:,.0f} agent-upd/s", rate / base, 100)
+    # 1 and 2 are ratios to the plain learner.  The machine's speed drifts (a shared VM:
+    # the learner alone has measured 25,000-64,000 updates/s on one day), so each round
+    # measures the learner and then both ucc runs, back to back, and each target's ratio
+    # is the median of its per-round ratios: a slow or fast spell moves both sides.
+    base, r1, r2 = [], [], []
+    for _ in range(rounds):
+        b = plain_learner()
+        dt1 = timed(UCC + ["run", net, "--agents", str(args.agents), "--updates",
+                           str(args.updates)])[0]
+        dt2 = timed(UCC + ["run", net, "--updates", "20000"])[0]
+        base.append(b)
+        r1.append(args.agents * args.updates / dt1)
+        r2.append(20000 / dt2)
+    b = median(base)
+    print(f"plain Python + gymnasium Q-learner: {b:,.0f} updates/s ({1e6 / b:.1f} us per "
+          f"update; median of {rounds}, range {min(base):,.0f}-{max(base):,.0f})\n")
+
+    def ratio_row(name, rates, unit, need):
+        q = [r / bb for r, bb in zip(rates, base)]
+        row(name, f"{median(rates):,.0f} {unit}", median(q), need,
+            spread=f"(rounds: {min(q):.1f}-{max(q):.1f}x)" if rounds > 1 else "")
+
+    ratio_row(f"1. {args.agents:,} agents x {args.updates} updates, whole `ucc run`", r1,
+              "agent-upd/s", 100)
     # 5. memory of that run, measured alone
     r = subprocess.run(["/usr/bin/time", "-f", "%M", *UCC, "run", net, "--agents",
                         str(args.agents), "--updates", "2"], cwd=ROOT,
@@ -110,19 +134,15 @@ def main() -> None:
             2048 / (kib / 1024), 1)
     except (ValueError, IndexError):
         print("5. resident memory: /usr/bin/time is not available")
-    # 2. one agent
-    dt = best(lambda: timed(UCC + ["run", net, "--updates", "20000"])[0])
-    rate = 20000 / dt
-    row("2. one agent, 20,000 updates, whole `ucc run`", f"{rate:,.0f} upd/s",
-        rate / base, 1)
-    # 4. compiling programs/
+    ratio_row("2. one agent, 20,000 updates, whole `ucc run`", r2, "upd/s", 1)
+    # 4. compiling programs/ (an absolute target: the best of three)
     code = ("import glob,time;t=time.perf_counter();from ucc.frontend import compile_file;"
             "from ucc.profile import load_profile;p=load_profile();"
             "[compile_file(f,p) for f in glob.glob('programs/**/*.uc',recursive=True) "
             "if '/lib/' not in f];print(time.perf_counter()-t)")
-    sec = best(lambda: float(subprocess.run([sys.executable, "-c", code], cwd=ROOT,
-                                            capture_output=True, text=True,
-                                            check=True).stdout.strip()))
+    sec = min(float(subprocess.run([sys.executable, "-c", code], cwd=ROOT,
+                                   capture_output=True, text=True,
+                                   check=True).stdout.strip()) for _ in range(3))
     row("4. compile all of programs/ (fresh process)", f"{sec:.3f} s", 0.5 / sec, 1)
     # 3. the full reproduction
     if args.full:
