@@ -160,7 +160,7 @@ class CompiledEngine:
                               "T": cs.T if cs.T is not None else np.zeros(1, I64)})
         self.seeds = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds], dtype=np.uint64)
         self.hp = np.zeros(max(len(self.pops), 1), np.uint8)
-        self.io = np.zeros(8, I64)
+        self.io = np.zeros(9, I64)              # (io[8]: vm.lanes, refused blocks only)
         self.faults = np.zeros((A, 5), I64)
         # Python's ps.out is buffer 0 at start; parity 1 means ps.out is buffer 1
         self.buf = [(ps.out, ps.dout, ps.sent, ps.dsent) for ps in self.pops]

@@ -31,7 +31,11 @@ from .faults import VMFault
 # C++ for the vector extensions' ?:, without exceptions or RTTI (no C++ runtime needed)
 LANE_FLAGS = ["-x", "c++", "-fno-exceptions", "-fno-rtti"] + (
     FLAGS if os.environ.get("UCC_COPT") else ["-O2", "-march=native"] + FLAGS[1:])
-OUT_OF_RANGE = 3           # ucc_run of int32 lanes: a State value does not fit them
+# ucc_run's result bits beside 1 (a fault): see cgen_lanes_step.RUNNER
+NO_MEMORY = 2              # a block's buffer could not be allocated
+REFUSED = 4                # int32 lanes: some blocks hold a value outside their ranges
+OUT_OF_RANGE = 8           # int32 lanes: a weight outside their ranges (nothing ran)
+REFUSED_MARK = -1          # faults[agent, 1] of an agent whose block was refused
 
 
 def lane_bits(profile) -> int:
@@ -52,6 +56,7 @@ class LanesEngine(CompiledEngine):
         super().__init__(state, *args, **kw)
         self.libs = {self.bits: (self.lib, self.layout)}
         self._called = False
+        self.refused = 0
         self._declare(self.lib)
 
     @staticmethod
@@ -70,15 +75,27 @@ class LanesEngine(CompiledEngine):
         return self.libs[64]
 
     def _entry(self, io, call) -> int:
-        """``call(lib, layout, io)`` on the int32 library, or on the int64 one when the
-        int32 library refused the State (it returns before running anything)."""
+        """``call(lib, layout, io)`` on the int32 library; the agents of the blocks it
+        refused (checked before each block's gather) then run on the int64 library
+        (same pointer table; built on first need), or the whole call does when a weight
+        is out of range (checked before anything runs).  Agents are independent, so
+        the State ends as if every agent had run on int64 lanes."""
         lib, layout = self.libs[self.bits]
+        st_agents = self.st.agents
         io[7] = int(not self._called)          # the first call prefaults the State
+        io[8] = 0
         self._called = True
         bad = call(lib, layout, io)
-        if bad == OUT_OF_RANGE and self.bits == 32:
+        # agents of the last call that ran on int64 lanes (diagnostics, tests)
+        self.refused = (st_agents if bad & OUT_OF_RANGE else
+                        int((self.faults[:, 1] == REFUSED_MARK).sum()) if bad & REFUSED else 0)
+        if self.bits == 32 and bad & (OUT_OF_RANGE | REFUSED):
             lib, layout = self._wide()
-            bad = call(lib, layout, io)
+            io[7], io[8] = 0, int(not bad & OUT_OF_RANGE)
+            bad = (0 if bad & OUT_OF_RANGE else bad & ~REFUSED) | call(lib, layout, io)
+            io[8] = 0
+        if bad & NO_MEMORY:
+            raise MemoryError("the lanes engine could not allocate a block's buffer")
         return bad
 
     def run(self, steps: int) -> None:

@@ -218,6 +218,29 @@ def test_a_host_weight_outside_the_generated_range_runs_on_int64_lanes():
     assert 64 in sims[1].engine.libs
 
 
+def test_only_the_refused_blocks_run_on_int64_lanes():
+    """The int32 library checks each block's values just before its gather: the blocks
+    with a value outside their ranges are refused and their agents alone run on the
+    int64 library, probes included; every agent ends as the reference's."""
+    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
+    agents, probes = 50, ["Cp.theta", "Ip.theta", "Op.qout"]    # blocks 0-15 ... 48-49
+    sims = [Simulation(net, agents=agents, seed=3, engine=e, probes=probes)
+            for e in ("reference", "lanes")]
+    for sim in sims:
+        sim.run(20)
+        r = sim.state.pops["Cp"].prog.reg_index["theta"]
+        sim.state.pops["Cp"].regs[r, 20, 0] = 1 << 26       # blocks 1 and 3
+        sim.state.pops["Cp"].regs[r, 49, 0] = -(1 << 27)
+        sim.run(30)
+    D.assert_same(([sims[0].snapshot()], None), ([sims[1].snapshot()], None))
+    ref, got = sims[0].probe_arrays(), sims[1].probe_arrays()
+    for k in ref:
+        np.testing.assert_array_equal(ref[k], got[k], err_msg=k)
+    assert sims[1].engine.refused == 16 + 2
+    sims[1].run(9)                       # back in range (the VM clips): int32 lanes again
+    assert sims[1].engine.refused == 0
+
+
 def test_int64_lanes_on_request(monkeypatch):
     monkeypatch.setenv("UCC_LANES", "64")
     net = load_network(str(ROOT / "programs" / "qlearn.yaml"))

@@ -168,6 +168,7 @@ class PopPlan:
         self.N = N = int(ps.pop.size)
         self.prog = ps.prog
         self.used = _regs_used(ps.prog)
+        self.written = {op.rd for op in ps.prog.ops if op.klass in (ALU, READ)}
         for r in self.used:
             if not 0 <= r < prof.registers:
                 raise CodegenError(f"register {r} out of range")
@@ -185,7 +186,7 @@ class PopPlan:
         self.accu = [(k, q) in uniform for q in range(self.pin)]
         self.acc = [buf.take(1 if u else N, wide=w) for w, u in zip(self.accw, self.accu)]
         # a port whose sum never leaves the payload range is bounded only when host
-        # injections arrive (int32 lanes: ranges_ok checks the bounds this rests on)
+        # injections arrive (int32 lanes: ranges_call and ranges_block check the bounds this rests on)
         self.noclip = [sums is not None and never_clips(sums, (k, q), prof)
                        for q in range(self.pin)]
         self.pay = [pay.get((k, q), 0) for q in range(self.pout)]     # payload bounds

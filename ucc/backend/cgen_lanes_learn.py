@@ -195,7 +195,7 @@ def _row_fill(cp, sweep: str) -> str:
 def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
     """The x0 = 0 synapses of a connection whose rules are all 'clip' or 'free': each
     free rule's value and clip flag once per row (fv, fc), then per synapse a store.
-    Clip rules on int32 lanes are no-ops: ranges_ok proved t and w in range at the
+    Clip rules on int32 lanes are no-ops: ranges_block proved t and w in range at the
     gather, and every later write is clipped; on int64 lanes they are evaluated."""
     c, lr, Q = cp.c, cp.cn.learning, cp.Q
     free = [(ri, r) for ri, r in enumerate(lr.rules) if _rule_kind(r, True) == "free"]

@@ -19,15 +19,17 @@ X_NEURON, X_SENT, X_AGENT, X_SYN, X_WEIGHTS = 0, 1, 2, 3, 4
 
 def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
     """(kind, slot, x, offset, count, scatter_only, conn, wide, lo, hi, stride) per lane
-    array to move; [lo, hi] is the range int32 lanes assume of it (ranges_ok checks it
-    before a call), the int64 range where nothing is assumed.  scatter_only 2: only
-    checked.  stride 0: one lane array stands for every neuron (a uniform port)."""
+    array to move; [lo, hi] is the range int32 lanes assume of it (ranges_block checks it
+    before a block's gather), the int64 range where nothing is assumed.  scatter_only 1: not
+    gathered (cleared before use); 2: only checked; 3: gathered only (a register no
+    instruction writes: its values go back unchanged).  stride 0: one lane array stands
+    for every neuron (a uniform port)."""
     no = (I64_MIN, I64_MAX)
     rows = []
     for pp in pplans:
         s = S[("pop", pp.k)]
-        rows += [(X_NEURON, s["regs"], r, off, pp.N, 0, 0, 0, *prof.state_range)
-                 for r, off in pp.reg.items()]
+        rows += [(X_NEURON, s["regs"], r, off, pp.N, 0 if r in pp.written else 3, 0, 0,
+                  *prof.state_range) for r, off in pp.reg.items()]
         rows += [(X_AGENT, s["ovf"], r, off, 1, 0, 0, 1, *no) for r, off in pp.ovf.items()]
         if pp.local_traces:
             rows += [(X_NEURON, s["traces"], t, off, pp.N, 0, 0, 0, *prof.trace_range)
@@ -60,62 +62,82 @@ def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
     return [r + (1,) * (11 - len(r)) for r in rows]       # [10]: the neuron stride
 
 
-def _uniform_checks(pplans, cplans, S) -> list[str]:
-    """ranges_ok's part for uniform ports: the rows of their connections still identical
-    (host weight writes) and host injections the same for every neuron."""
-    o = []
+def _uniform_checks(pplans, cplans, S) -> tuple[list[str], list[str]]:
+    """The range checks' part for uniform ports: the rows of their connections still
+    identical (host weight writes; for the whole call) and host injections the same for
+    every neuron (per agent: for a block's agents a0 .. a0 + nv)."""
+    calls, agents = [], []
     for cp in cplans:
         if cp.post.accu[int(cp.cn.post_port)]:
-            o.append(f"  {{ const i64 *w = (const i64 *)P[{S[('conn', cp.c)]['W']}]; "
-                     f"for (int j = 1; j < {cp.Q}; j++) for (int i = 0; i < {cp.Pn}; i++) "
-                     f"if (c{cp.c}_u0[i] >= 0 && w[j * {cp.Pn} + i] != w[i]) return 0; }}")
+            calls.append(f"  {{ const i64 *w = (const i64 *)P[{S[('conn', cp.c)]['W']}]; "
+                         f"for (int j = 1; j < {cp.Q}; j++) for (int i = 0; i < {cp.Pn}; i++) "
+                         f"if (c{cp.c}_u0[i] >= 0 && w[j * {cp.Pn} + i] != w[i]) return 0; }}")
     for pp in pplans:
         for q in range(pp.pin):
             if pp.accu[q]:
-                o.append(f"  if (((const uint8_t *)P[{S['hp']}])[{pp.k}]) {{ const i64 *pd = "
-                         f"(const i64 *)P[{S[('pop', pp.k)]['pending']}] + {q} * A * {pp.N}; "
-                         f"for (i64 a = 0; a < A; a++) for (int n = 1; n < {pp.N}; n++) "
-                         f"if (pd[a * {pp.N} + n] != pd[a * {pp.N}]) return 0; }}")
-    return o
+                agents.append(f"  if (((const uint8_t *)P[{S['hp']}])[{pp.k}]) {{ const i64 *pd = "
+                              f"(const i64 *)P[{S[('pop', pp.k)]['pending']}] + {q} * A * {pp.N}; "
+                              f"for (i64 a = a0; a < a0 + nv; a++) for (int n = 1; n < {pp.N}; n++) "
+                              f"if (pd[a * {pp.N} + n] != pd[a * {pp.N}]) return 0; }}")
+    return calls, agents
 
 
 def _transfer(pplans, cplans, S, prof) -> list[str]:
     """The transfer table, one function that gathers (or scatters) a block with it, and
-    ranges_ok: whether every value lies in the range its narrow lanes assume."""
+    ranges_call and ranges_block: whether every value lies in the range its narrow lanes
+    assume."""
     rows = _transfer_rows(pplans, cplans, S, prof)
+    calls, agents = _uniform_checks(pplans, cplans, S)
     plastic = [cp for cp in cplans if cp.plastic]
     o = ["static const int64_t XFER[][11] = {"
          + ", ".join("{" + ", ".join(_int(v) for v in r) + "}" for r in rows) + "};",
          "static const int32_t *SFLAT(int c) {", "  switch (c) {"]
     o += [f"    case {cp.c}: return c{cp.c}_sflat;" for cp in plastic]
     o += ["    default: return 0;", "  }", "}",
-          "#define MOVE(v, e) do { if (gather) (e) = *(v); else *(v) = (e); } while (0)",
+          # agent by agent (the State's values of a block are contiguous per agent),
+          # one loop per direction and width (no test inside the loops)
+          "#define MOVE(G, E) do { if (gather) for (i64 l = 0; l < nv; l++) for (i64 n = 0; n < N; n++) E = G; \\",
+          "  else for (i64 l = 0; l < nv; l++) for (i64 n = 0; n < N; n++) G = E; } while (0)",
           "static void transfer(void **P, i64 A, i64 a0, i64 nv, lane_t *L, int gather) {",
           f"  for (int r = 0; r < {len(rows)}; r++) {{",
           "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], off = x[3], N = x[4];",
-          "    if ((gather && x[5]) || x[5] == 2) continue;",
-          "    lane_t *ln = L + off; i64 *lw = (i64 *)(L + off); const i64 st = x[10];",
-          "    if (kind == 0) { i64 *g = (i64 *)P[x[1]];",
-          "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(X * A + a0 + l) * N + n];",
-          "        if (x[7]) MOVE(v, lw[n * st * LB + l]); else MOVE(v, ln[n * st * LB + l]); } }",
-          "    else if (kind == 1) { uint8_t *g = (uint8_t *)P[x[1]];",
-          "      for (i64 n = 0; n < N; n++) for (i64 l = 0; l < nv; l++) { uint8_t *v = &g[(X * A + a0 + l) * N + n];",
-          "        if (gather) ln[n * LB + l] = *v; else *v = (uint8_t)(ln[n * LB + l] != 0); } }",
-          "    else if (kind == 2) { i64 *g = (i64 *)P[x[1]];",
-          "      for (i64 l = 0; l < nv; l++) { i64 *v = &g[X * A + a0 + l]; MOVE(v, lw[l]); } }",
-          "    else { i64 *g = (i64 *)P[x[1]]; const int32_t *sf = SFLAT((int)x[6]);",
-          "      for (i64 q = 0; q < N; q++) for (i64 l = 0; l < nv; l++) { i64 *v = &g[(a0 + l) * X + sf[q]];",
-          "        MOVE(v, ln[q * LB + l]); } }",
+          "    if (gather ? x[5] == 1 || x[5] == 2 : x[5] >= 2) continue;",
+          "    lane_t *ln = L + off; i64 *lw = (i64 *)(L + off); const i64 sn = x[10] * LB;",
+          "    if (kind == 0) { i64 *g = (i64 *)P[x[1]] + (X * A + a0) * N;",
+          "      if (x[7]) MOVE(g[l * N + n], lw[n * sn + l]); else MOVE(g[l * N + n], ln[n * sn + l]); }",
+          "    else if (kind == 1) { uint8_t *g = (uint8_t *)P[x[1]] + (X * A + a0) * N;",
+          "      if (gather) for (i64 l = 0; l < nv; l++) for (i64 n = 0; n < N; n++) ln[n * LB + l] = g[l * N + n];",
+          "      else for (i64 l = 0; l < nv; l++) for (i64 n = 0; n < N; n++) g[l * N + n] = (uint8_t)(ln[n * LB + l] != 0); }",
+          "    else if (kind == 2) { i64 *g = (i64 *)P[x[1]] + X * A + a0;",
+          "      if (gather) for (i64 l = 0; l < nv; l++) lw[l] = g[l]; else for (i64 l = 0; l < nv; l++) g[l] = lw[l]; }",
+          "    else { i64 *g = (i64 *)P[x[1]] + a0 * X; const int32_t *sf = SFLAT((int)x[6]);",
+          "      MOVE(g[l * X + sf[n]], ln[n * LB + l]); }",
           "  }", "}",
-          "static int ranges_ok(void **P, i64 A) {",
+          "#define REFUSED 4           /* ucc_run's result bits (see RUNNER) */",
+          "#define OUT_OF_RANGE 8",
+          "#define REFUSED_MARK (-1)    /* faults[agent][1] of a refused agent */",
+          # whether every value lies in its range: the non-plastic weights once per call
+          # (ranges_call), the per-agent arrays block by block (ranges_block, just before
+          # the block's gather reads the same values)
+          "static int ranges_call(void **P, i64 A) {",
+          f"  for (int r = 0; r < {len(rows)}; r++) {{",
+          "    const int64_t *x = XFER[r]; if (x[0] != 4) continue;",
+          "    const i64 *g = (const i64 *)P[x[1]];",
+          "    for (i64 n = 0; n < x[4]; n++) if (g[n] < x[8] || g[n] > x[9]) return 0;",
+          "  }"] + calls + [
+          "  (void)A; return 1;",
+          "}",
+          "static int ranges_block(void **P, i64 A, i64 a0, i64 nv) {",
           f"  for (int r = 0; r < {len(rows)}; r++) {{",
           "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], N = x[4], lo = x[8], hi = x[9];",
-          "    if (x[5] == 1 || kind == 1 || kind == 2) continue;",
-          "    const i64 *g = (const i64 *)P[x[1]]; const int32_t *sf = kind == 3 ? SFLAT((int)x[6]) : 0;",
-          "    for (i64 a = 0; a < (kind == 4 ? 1 : A); a++) for (i64 n = 0; n < N; n++) {",
-          "      const i64 v = kind == 0 ? g[(X * A + a) * N + n] : kind == 3 ? g[a * X + sf[n]] : g[n];",
-          "      if (v < lo || v > hi) return 0; }",
-          "  }"] + _uniform_checks(pplans, cplans, S) + [
+          "    if (x[5] == 1 || (kind != 0 && kind != 3)) continue;",
+          "    const i64 *g = (const i64 *)P[x[1]];",
+          "    if (kind == 0) { const i64 *v = g + (X * A + a0) * N;",
+          "      for (i64 k = 0; k < nv * N; k++) if (v[k] < lo || v[k] > hi) return 0; }",
+          "    else { const int32_t *sf = SFLAT((int)x[6]);",
+          "      for (i64 a = a0; a < a0 + nv; a++) for (i64 n = 0; n < N; n++) {",
+          "        const i64 v = g[a * X + sf[n]]; if (v < lo || v > hi) return 0; } }",
+          "  }"] + agents + [
           "  return 1;",
           "}",
           # the first call writes one value per page of every array it moves, on one
@@ -124,7 +146,7 @@ def _transfer(pplans, cplans, S, prof) -> list[str]:
           "static void prefault(void **P, i64 A) {",
           f"  for (int r = 0; r < {len(rows)}; r++) {{",
           "    const int64_t *x = XFER[r]; const i64 kind = x[0], X = x[2], N = x[4];",
-          "    if (x[5] == 2) continue;",
+          "    if (x[5] >= 2) continue;                 /* never written by the run */",
           "    if (kind == 1) { volatile uint8_t *g = (uint8_t *)P[x[1]] + X * A * N;",
           "      for (i64 k = 0; k < A * N; k += 4096) g[k] = g[k]; continue; }",
           "    volatile i64 *g = (i64 *)P[x[1]] + (kind == 0 ? X * A * N : kind == 2 ? X * A : 0);",
@@ -277,7 +299,7 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         sl = S[("pop", k)]
         o.append(f"  if (s == 0 && hp[{k}]) {{ i64 *pend = (i64 *)P[{sl['pending']}];")
         for q in range(pp.pin):
-            # (a uniform port's injections are the same for every neuron: ranges_ok)
+            # (a uniform port's injections are the same for every neuron: ranges_block)
             add = f"if (n == 0) {_acc_elem(pp, q, 'n')} += *pv;" if pp.accu[q] else \
                 f"{_acc_elem(pp, q, 'n')} += *pv;"
             o.append(f"    for (int n = 0; n < {pp.N}; n++) for (int l = 0; l < nv; l++) {{ "
@@ -362,6 +384,11 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
     o += _stages(net, pplans, cplans, pindex, prof, S, buf)
     o += ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "
           "int strict, i64 *faults) {",
+          "#if LANE_BITS == 32",
+          "  if (!ranges_block(P, A, a0, nv)) {     /* refused: int64 lanes run these agents */",
+          "    for (i64 l = 0; l < nv; l++) faults[(a0 + l) * 5 + 1] = REFUSED_MARK;",
+          "    return REFUSED; }",
+          "#endif",
           "  blk_t *b = (blk_t *)aligned_alloc(64, (sizeof(blk_t) + 63) / 64 * 64);",
           f"  lane_t *L = (lane_t *)aligned_alloc(64, {buf.bytes(buf.size // buf.lw.LB)});",
           "  if (!L || !b) { free(L); free(b); return 2; }",
@@ -419,8 +446,11 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
 
 RUNNER = r"""
 /* io: [0] step0, [1] parity, [2] strict, [3] threads, [4] agents, [5] nsteps, [6] skip,
-   [7] first call (prefault the State);
-   faults: agents x 5 (step, kind, pop, neuron, addr), kind 0 = none */
+   [7] first call (prefault the State), [8] run only the agents an int32 call refused;
+   faults: agents x 5 (step, kind, pop, neuron, addr), kind 0 = none, REFUSED_MARK =
+   refused (a value of the agent's block is outside the int32 lanes' ranges);
+   returns bits: 1 a fault, 2 out of memory, REFUSED some blocks refused (nothing of
+   theirs ran), OUT_OF_RANGE a weight out of range (nothing ran) */
 extern "C" int ucc_run(void **P, const i64 *io, i64 *faults);
 extern "C" int ucc_run_probed(void **P, const i64 *io, i64 *faults, const i64 *pt, i64 np,
                               int32_t **outs) {
@@ -437,13 +467,15 @@ extern "C" int ucc_run(void **P, const i64 *io, i64 *faults) {
   g_skip = (int)io[6];
   if (io[7]) prefault(P, A);
 #if LANE_BITS == 32
-  if (!ranges_ok(P, A)) return 3;       /* a value int32 lanes cannot hold: use int64 */
+  if (!ranges_call(P, A)) return OUT_OF_RANGE;   /* a weight int32 lanes cannot hold */
 #endif
+  const int only = (int)io[8];
 #ifdef _OPENMP
   #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (nt > 1 && nb > 1) reduction(|:bad)
 #endif
   for (i64 b = 0; b < nb; b++) {
     const i64 a0 = b * LB, nv = A - a0 < LB ? A - a0 : LB;
+    if (only && faults[a0 * 5 + 1] != REFUSED_MARK) continue;
     bad |= block(P, A, a0, nv, io[0], nsteps, par, strict, faults);
   }
   return bad;

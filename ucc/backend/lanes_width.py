@@ -9,8 +9,8 @@ int64 lanes (``VW``) exactly as the int64 engine does.
 
 The proofs assume that the State's values lie in their ranges (registers in the state
 range, payloads within their port's bound, weights within the bounds seen here);
-``ranges_ok`` in the generated code checks that before every call, and the engine runs
-a call that fails it on int64 lanes (vm.lanes).
+the generated code checks that (``ranges_call`` once per call, ``ranges_block`` before
+each block's gather), and the engine runs what fails it on int64 lanes (vm.lanes).
 """
 from __future__ import annotations
 
@@ -127,7 +127,7 @@ class AccPlan(NamedTuple):
     wide: dict      # the port's sum needs int64 lanes
     pay: dict       # the payload bound of an output port
     wmax: dict      # |w| bound of a non-plastic connection's synapses
-    wrange: dict    # [lo, hi] of its weight matrix: ranges_ok checks it (host writes)
+    wrange: dict    # [lo, hi] of its weight matrix: ranges_call checks it (host writes)
     sums: dict      # [lo, hi] of a port's sum without host injections
 
 
@@ -166,7 +166,7 @@ def accumulator_plan(net, pops, conns, prof) -> AccPlan:
             w = max(-wlo, whi)
             wr = (wlo, whi)
         else:
-            # the bound ranges_ok checks is per weight (the host may write weights), so
+            # the bound ranges_call checks is per weight (the host may write weights), so
             # a row's sum is bounded by the synapses' count times their weights' bound
             W = cs.W.astype(object)
             used = [int(v) for v in W[cn.mask]] + ([0] if not cn.mask.all() else [])
@@ -203,7 +203,7 @@ def uniform_ports(net, pops, conns, wide: dict) -> set:
     the same senders with the same weights: a broadcast, like the gates and the state
     fanned out to the input layer), and no network-file injection reaches only some of
     its neurons.  Such a port is held once per population (int32 lanes, narrow ports
-    only).  ranges_ok checks that the rows are still identical and host injections
+    only).  ranges_call and ranges_block check that the rows are still identical and host injections
     uniform, else the call runs on int64 lanes, which hold every neuron's sum."""
     from .cgen import injection_neurons
     pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
