@@ -1,5 +1,5 @@
-"""engine="auto" (the default of `ucc run`): lanes from 2 agents, compiled below, and a
-compiler that fails is a fallback, never a traceback."""
+"""engine="auto" (the default of `ucc run`): lanes from 2 agents or with probes, compiled
+otherwise, and a compiler that fails is a fallback, never a traceback."""
 from __future__ import annotations
 
 import sys
@@ -28,14 +28,18 @@ except CompilerUnavailable:              # pragma: no cover
 def test_auto_order():
     assert auto_engines(1) == ["compiled", "batched"]
     assert auto_engines(LANES_MIN_AGENTS) == ["lanes", "compiled", "batched"]
+    assert auto_engines(1, probes=True) == ["lanes", "compiled", "batched"]
     assert auto_engines(500, trace=print) == ["reference"]
 
 
 @pytest.mark.skipif(not lanes_available(), reason="no C++ compiler for the lanes engine")
-def test_auto_picks_by_agent_count():
-    net = load_network(str(NET))
+def test_auto_picks_by_agent_count_and_probes():
+    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))       # no probes
     assert Simulation(net, agents=LANES_MIN_AGENTS - 1, engine="auto").engine.name == "compiled"
     assert Simulation(net, agents=LANES_MIN_AGENTS, engine="auto").engine.name == "lanes"
+    assert Simulation(net, agents=1, engine="auto", probes=["Op.qout"]).engine.name == "lanes"
+    ring = load_network(str(NET))                          # probes in the network file
+    assert Simulation(ring, agents=1, engine="auto").engine.name == "lanes"
 
 
 def test_a_failing_cxx_build_falls_back(monkeypatch, tmp_path):
