@@ -203,6 +203,24 @@ def test_host_injections_into_a_port_that_never_clips_are_clipped(where):
     assert sims[1].engine.bits == 32 and 64 not in sims[1].engine.libs
 
 
+def test_a_host_payload_outside_the_payload_range_runs_on_int64_lanes():
+    """Found in review: the proof that T's port never clips takes the sender's payloads
+    in the payload range (sends clip them), but the check of the State's output buffers
+    was only |payload| <= its bound (2^23 for a relay); a host write of 2^23 with its
+    sent flag passed it and was delivered unclipped.  The check is now both."""
+    net = _relay_net()
+    sims = [Simulation(net, agents=2, seed=1, engine=e) for e in ("reference", "lanes")]
+    for sim in sims:
+        sim.run(1)
+        ps = sim.state.pops["S"]
+        ps.out[0, :, 0] = 1 << 23
+        ps.sent[0, :, 0] = True
+        sim.run(1)
+    D.assert_same(([sims[0].snapshot()], None), ([sims[1].snapshot()], None))
+    assert sims[0].state.pops["T"].acc_clips.any()
+    assert sims[1].engine.refused == 2
+
+
 def test_a_host_weight_outside_the_generated_range_runs_on_int64_lanes():
     """The proof that T's port never clips rests on its weight being 1: a host write of
     -1 (within |w| <= 1) lets -1 * -2^23 reach 2^23, which must clip; ranges_ok checks

@@ -93,8 +93,9 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     n = len(cp.syn)
     sweep = (f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ "
              f"const int i = c{c}_si[s2]; {ev} }}")
-    if rows and cp.pre.lw.bits == 32:
-        sweep = _row_fill(cp, sweep)
+    nfree = sum(_rule_kind(r, True) == "free" for r in lr.rules) if rows else 0
+    if rows and cp.pre.lw.bits == 32 and cp.Pn * 64 * max(nfree, 1) <= 1 << 16:
+        sweep = _row_fill(cp, sweep)            # (its saved tags live on the stack)
     o += [f"        const int32_t *pv = D + (b->dp[{c}] ? {n} : 0); "
           f"int32_t *nx = D + (b->dp[{c}] ? 0 : {n}); b->dp[{c}] ^= 1;",
           f"        for (int j = 0; j < {Q}; j++) if (full || ry[j]) {sweep}",

@@ -46,7 +46,10 @@ def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
                  for q, off in enumerate(pp.accc)]
         for b in (0, 1):
             rows += [(X_NEURON, s[f"out{b}"], q, off, pp.N, 0, 0, 0,
-                      *((-pp.pay[q], pp.pay[q]) if pp.lw.bits == 32 else prof.payload_range))
+                      # (within the payload range too: the signed sums assume it)
+                      *((max(prof.payload_range[0], -pp.pay[q]),
+                         min(prof.payload_range[1], pp.pay[q])) if pp.lw.bits == 32
+                        else prof.payload_range))
                      for q, off in enumerate(pp.out[b])]
             rows += [(X_SENT, s[f"sent{b}"], q, off, pp.N, 0, 0, 0, *no)
                      for q, off in enumerate(pp.sent[b])]
