@@ -63,7 +63,8 @@ def _guard(fn):
 @click.option("--engine", type=click.Choice(["auto", "reference", "batched", "compiled",
                                             "lanes"]),
               default="auto", show_default=True,
-              help="auto: the fastest that works (lanes from 2 agents or with probes, else compiled, "
+              help="auto: the fastest that works (lanes from 2 agents, with probes or learning, "
+                   "else compiled, "
                    "else batched; reference with --trace); reference: the plain oracle; "
                    "batched: all agents on numpy arrays; compiled: the network as C, one "
                    "agent at a time; lanes: the network as C++, 16 agents per 512-bit vector "

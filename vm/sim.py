@@ -48,14 +48,15 @@ LANES_MIN_AGENTS = 2         # from here on, agents in SIMD lanes beat one agent
                              # (qlearn.yaml: 1.5x compiled at 2 agents, 0.8x at 1)
 
 
-def auto_engines(agents: int, trace=None, probes: bool = False) -> list[str]:
+def auto_engines(agents: int, trace=None, probes: bool = False,
+                 plastic: bool = False) -> list[str]:
     """The engines ``engine="auto"`` tries, fastest first (docs/engines.md: all agree bit
-    for bit): lanes for many agents or with probes (it records them in C; the compiled
-    engine steps one call per step then), compiled, then batched where no compiler
-    works."""
+    for bit): lanes for many agents, with probes (it records them in C; the compiled
+    engine steps one call per step then) or with learning (its learning stage, measured
+    faster even for one agent), compiled, then batched where no compiler works."""
     if trace is not None:
         return ["reference"]
-    lanes = agents >= LANES_MIN_AGENTS or probes
+    lanes = agents >= LANES_MIN_AGENTS or probes or plastic
     return (["lanes"] if lanes else []) + ["compiled", "batched"]
 
 
@@ -92,8 +93,9 @@ class Simulation:
         for key in probes or []:
             if all(p.key != key for p in self.probes):
                 self.probes.append(resolve_probe(net, key))
-        for name in (auto_engines(self.agents, trace, bool(self.probes)) if engine == "auto"
-                     else [engine]):
+        plastic = any(c.plastic for c in net.connections)
+        for name in (auto_engines(self.agents, trace, bool(self.probes), plastic)
+                     if engine == "auto" else [engine]):
             kw = {"skip_idle": skip_idle} if name != "reference" else {}
             try:
                 self.engine = ENGINES[name](self.state, strict=strict, trace=trace, **kw)

@@ -1,5 +1,6 @@
-"""engine="auto" (the default of `ucc run`): lanes from 2 agents or with probes, compiled
-otherwise, and a compiler that fails is a fallback, never a traceback."""
+"""engine="auto" (the default of `ucc run`): lanes from 2 agents, with probes or with
+learning, compiled otherwise, and a compiler that fails is a fallback, never a
+traceback."""
 from __future__ import annotations
 
 import sys
@@ -29,17 +30,21 @@ def test_auto_order():
     assert auto_engines(1) == ["compiled", "batched"]
     assert auto_engines(LANES_MIN_AGENTS) == ["lanes", "compiled", "batched"]
     assert auto_engines(1, probes=True) == ["lanes", "compiled", "batched"]
+    assert auto_engines(1, plastic=True) == ["lanes", "compiled", "batched"]
     assert auto_engines(500, trace=print) == ["reference"]
 
 
 @pytest.mark.skipif(not lanes_available(), reason="no C++ compiler for the lanes engine")
-def test_auto_picks_by_agent_count_and_probes():
-    net = load_network(str(ROOT / "programs" / "qlearn.yaml"))       # no probes
+def test_auto_picks_by_agent_count_probes_and_learning():
+    net = load_network(str(ROOT / "programs" / "qlearn-infer.yaml"))  # no probes, no learning
+    assert not any(c.plastic for c in net.connections)
     assert Simulation(net, agents=LANES_MIN_AGENTS - 1, engine="auto").engine.name == "compiled"
     assert Simulation(net, agents=LANES_MIN_AGENTS, engine="auto").engine.name == "lanes"
     assert Simulation(net, agents=1, engine="auto", probes=["Op.qout"]).engine.name == "lanes"
     ring = load_network(str(NET))                          # probes in the network file
     assert Simulation(ring, agents=1, engine="auto").engine.name == "lanes"
+    train = load_network(str(ROOT / "programs" / "qlearn.yaml"))       # the Q-table learns
+    assert Simulation(train, agents=1, engine="auto").engine.name == "lanes"
 
 
 def test_a_failing_cxx_build_falls_back(monkeypatch, tmp_path):
