@@ -34,9 +34,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from .boot import OFF as _OFF, cache_root
+
 ENV = "UCC_LOAD_CACHE"
 MAGIC = b"ucc-load-cache/1\n"
-_OFF = ("0", "off", "no", "false")
 _ON = ("", "1", "on", "yes", "true")
 _CODE: list[str] = []          # the code fingerprint, computed once per process
 
@@ -49,8 +50,7 @@ def directory() -> Path:
     v = os.environ.get(ENV, "").strip()
     if v.lower() not in _ON + _OFF:
         return Path(v)
-    d = os.environ.get("UCC_CACHE")          # the same root as vm.compiled.cache_dir()
-    return (Path(d) if d else Path.home() / ".cache" / "ucc") / "load"
+    return Path(cache_root()) / "load"      # the same root as vm.compiled.cache_dir()
 
 
 def code_fingerprint() -> str:

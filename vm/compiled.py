@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ucc.backend import cgen
+from ucc.boot import cache_root
 
 from .faults import fault_from
 from .state import State
@@ -49,8 +50,7 @@ class CompilerUnavailable(RuntimeError):
 
 
 def cache_dir() -> Path:
-    d = os.environ.get("UCC_CACHE")
-    return Path(d) if d else Path.home() / ".cache" / "ucc"
+    return Path(cache_root())
 
 
 def compiler() -> str:

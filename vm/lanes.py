@@ -5,11 +5,12 @@ table, parity bookkeeping and fault reporting); only the generated code differs:
 of agents run in lockstep, one vector operation per instruction, with predicated
 forward branches.  Lanes are int32 (16 agents per 512-bit vector) where the profile's
 widths allow it, else int64 (8 agents); ``UCC_LANES=64`` forces int64 lanes.  An int32
-library first checks that every register, trace, weight, tag and payload of the State
-lies in its range (only host writes can break that); when one does not, that call runs
-on the int64 library instead (built on first need), so results never depend on it.
-With one agent most lanes idle, so ``engine="auto"`` uses it from
-``vm.sim.LANES_MIN_AGENTS`` agents on.
+library checks that every register, trace, weight, tag and payload of the State lies
+in its range (only host writes can break that): the weights once per call, the rest
+block by block before each gather; the blocks that fail (or the whole call, for a
+weight) run on the int64 library instead (built on first need), so results never
+depend on it.  ``engine="auto"`` uses it from ``vm.sim.LANES_MIN_AGENTS`` agents on, and
+for one agent when probes are recorded or the network learns (vm.sim.auto_engines).
 
 Built with ``-O2 -march=native`` by default (the CPU's vector width; the cache key
 holds the CPU's identity), or ``UCC_COPT``.  The skip memos live inside a block's buffer
@@ -24,6 +25,7 @@ import os
 import numpy as np
 
 from ucc.backend import cgen_lanes
+from ucc.backend.cgen_lanes_step import NO_MEMORY, OUT_OF_RANGE, REFUSED, REFUSED_MARK
 
 from .compiled import FLAGS, CompiledEngine, build
 from .faults import VMFault
@@ -31,11 +33,6 @@ from .faults import VMFault
 # C++ for the vector extensions' ?:, without exceptions or RTTI (no C++ runtime needed)
 LANE_FLAGS = ["-x", "c++", "-fno-exceptions", "-fno-rtti"] + (
     FLAGS if os.environ.get("UCC_COPT") else ["-O2", "-march=native"] + FLAGS[1:])
-# ucc_run's result bits beside 1 (a fault): see cgen_lanes_step.RUNNER
-NO_MEMORY = 2              # a block's buffer could not be allocated
-REFUSED = 4                # int32 lanes: some blocks hold a value outside their ranges
-OUT_OF_RANGE = 8           # int32 lanes: a weight outside their ranges (nothing ran)
-REFUSED_MARK = -1          # faults[agent, 1] of an agent whose block was refused
 
 
 def lane_bits(profile) -> int:
@@ -81,13 +78,12 @@ class LanesEngine(CompiledEngine):
         is out of range (checked before anything runs).  Agents are independent, so
         the State ends as if every agent had run on int64 lanes."""
         lib, layout = self.libs[self.bits]
-        st_agents = self.st.agents
         io[7] = int(not self._called)          # the first call prefaults the State
         io[8] = 0
         self._called = True
         bad = call(lib, layout, io)
         # agents of the last call that ran on int64 lanes (diagnostics, tests)
-        self.refused = (st_agents if bad & OUT_OF_RANGE else
+        self.refused = (self.st.agents if bad & OUT_OF_RANGE else
                         int((self.faults[:, 1] == REFUSED_MARK).sum()) if bad & REFUSED else 0)
         if self.bits == 32 and bad & (OUT_OF_RANGE | REFUSED):
             lib, layout = self._wide()

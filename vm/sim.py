@@ -45,7 +45,7 @@ ENGINES = _Engines()
 
 MAX_STATE_BYTES = 8 << 30
 LANES_MIN_AGENTS = 2         # from here on, agents in SIMD lanes beat one agent at a time
-                             # (qlearn.yaml: 1.5x compiled at 2 agents, 0.8x at 1)
+                             # (qlearn-infer.yaml, no learning: compiled is faster at 1)
 
 
 def auto_engines(agents: int, trace=None, probes: bool = False,

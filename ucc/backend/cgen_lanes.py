@@ -186,7 +186,8 @@ class PopPlan:
         self.accu = [(k, q) in uniform for q in range(self.pin)]
         self.acc = [buf.take(1 if u else N, wide=w) for w, u in zip(self.accw, self.accu)]
         # a port whose sum never leaves the payload range is bounded only when host
-        # injections arrive (int32 lanes: ranges_call and ranges_block check the bounds this rests on)
+        # injections arrive (int32 lanes: ranges_call and ranges_block check the bounds
+        # this rests on)
         self.noclip = [sums is not None and never_clips(sums, (k, q), prof)
                        for q in range(self.pin)]
         self.pay = [pay.get((k, q), 0) for q in range(self.pout)]     # payload bounds
@@ -327,7 +328,7 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     n_ops = len(ops)
     track = pp.prog.max_cycles > prof.cycle_budget
     labels = _labels(ops)
-    written = sorted({op.rd for op in ops if op.klass in (ALU, READ)})
+    written = sorted(pp.written)
     k, N = pp.k, pp.N
     o = [f"/* population {k}: {n_ops} words, {N} neurons */",
          f"static void pop{k}(lane_t *L, const V VALID, i64 step, int par, int strict, "
@@ -498,10 +499,10 @@ def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
     for cs in conns:
         cn = cs.conn
         # (a plastic connection's cs.W is per-agent state, which the code never holds)
-        W = cn.weights if cn.plastic else cs.W
+        W = None if cn.plastic else cs.W
         parts += [repr((cn.name, cn.pre, cn.pre_port, cn.post, cn.post_port, cn.index,
-                        cn.mask.shape, W.shape, cn.weights.shape)).encode(),
-                  cn.mask.tobytes(), W.tobytes(), cn.weights.tobytes(),
+                        cn.mask.shape, cn.weights.shape, W is None or W.shape)).encode(),
+                  cn.mask.tobytes(), cn.weights.tobytes(), b"" if W is None else W.tobytes(),
                   pickle.dumps(cn.learning, protocol=pickle.HIGHEST_PROTOCOL)]
     return b"\0".join(b"%d:" % len(x) + x for x in parts)
 

@@ -93,9 +93,8 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
     n = len(cp.syn)
     sweep = (f"for (int s2 = c{c}_rp[j]; s2 < c{c}_rp[j + 1]; s2++) {{ "
              f"const int i = c{c}_si[s2]; {ev} }}")
-    nfree = sum(_rule_kind(r, True) == "free" for r in lr.rules) if rows else 0
-    if rows and cp.pre.lw.bits == 32 and cp.Pn * 64 * max(nfree, 1) <= 1 << 16:
-        sweep = _row_fill(cp, sweep)            # (its saved tags live on the stack)
+    if rows and cp.pre.lw.bits == 32:
+        sweep = _row_fill(cp, sweep)
     o += [f"        const int32_t *pv = D + (b->dp[{c}] ? {n} : 0); "
           f"int32_t *nx = D + (b->dp[{c}] ? 0 : {n}); b->dp[{c}] ^= 1;",
           f"        for (int j = 0; j < {Q}; j++) if (full || ry[j]) {sweep}",
@@ -175,9 +174,12 @@ def _row_fill(cp, sweep: str) -> str:
     their targets back and are evaluated as usual.  (Their order in the dirty list
     differs from the sweep's; the list is a set: each synapse's evaluation reads only
     its own values, its column's x0 and its row's traces.)  A row that clips takes the
-    sweep synapse by synapse."""
+    sweep synapse by synapse, and so does every row where the saved targets (on the
+    stack, 64 bytes per pre-synaptic neuron and free rule) would pass 64 KiB."""
     c, Pn, lr = cp.c, cp.Pn, cp.cn.learning
     free = [r.target for r in lr.rules if _rule_kind(r, True) == "free"]
+    if Pn * 64 * max(len(free), 1) > 1 << 16:
+        return sweep
     off = {"t": cp.Tg, "w": cp.W}
     cand = ("for (int k = 0; k < XL[0]; k++) { const int i = XL[1 + k]; " if cp.pre.lists
             else f"for (int i = 0; i < {Pn}; i++) {{ ")

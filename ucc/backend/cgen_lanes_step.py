@@ -11,6 +11,13 @@ from .cgen_lanes import Buf, ConnPlan, PopPlan, _clip
 from .cgen_lanes_learn import _learn
 from .lanes_width import PENDING_BOUND
 
+# ucc_run's result bits beside 1 (a fault), and the fault kind of a refused agent (the
+# generated code #defines them from here; vm.lanes reads them from here)
+NO_MEMORY = 2              # a block's buffer could not be allocated
+REFUSED = 4                # int32 lanes: some blocks hold a value outside their ranges
+OUT_OF_RANGE = 8           # int32 lanes: a weight outside their ranges (nothing ran)
+REFUSED_MARK = -1          # faults[agent, 1] of an agent whose block was refused
+
 # kinds of rows in the transfer table: (X, A, N) int64, (X, A, N) bool, (X, A) int64,
 # plastic weights / tags (A, post, pre) through the connection's synapse list, and
 # non-plastic weights (post, pre), which are only range-checked
@@ -19,10 +26,10 @@ X_NEURON, X_SENT, X_AGENT, X_SYN, X_WEIGHTS = 0, 1, 2, 3, 4
 
 def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
     """(kind, slot, x, offset, count, scatter_only, conn, wide, lo, hi, stride) per lane
-    array to move; [lo, hi] is the range int32 lanes assume of it (ranges_block checks it
-    before a block's gather), the int64 range where nothing is assumed.  scatter_only 1: not
-    gathered (cleared before use); 2: only checked; 3: gathered only (a register no
-    instruction writes: its values go back unchanged).  stride 0: one lane array stands
+    array to move; [lo, hi] is the range int32 lanes assume of it (ranges_block checks
+    it before a block's gather), the int64 range where nothing is assumed.
+    scatter_only 1: not gathered (cleared before use); 2: only checked; 3: gathered only
+    (a register no instruction writes: its values go back unchanged).  stride 0: one lane array stands
     for every neuron (a uniform port)."""
     no = (I64_MIN, I64_MAX)
     rows = []
@@ -116,9 +123,9 @@ def _transfer(pplans, cplans, S, prof) -> list[str]:
           "    else { i64 *g = (i64 *)P[x[1]] + a0 * X; const int32_t *sf = SFLAT((int)x[6]);",
           "      MOVE(g[l * X + sf[n]], ln[n * LB + l]); }",
           "  }", "}",
-          "#define REFUSED 4           /* ucc_run's result bits (see RUNNER) */",
-          "#define OUT_OF_RANGE 8",
-          "#define REFUSED_MARK (-1)    /* faults[agent][1] of a refused agent */",
+          f"#define NO_MEMORY {NO_MEMORY}    /* ucc_run's result bits (see RUNNER) */",
+          f"#define REFUSED {REFUSED}", f"#define OUT_OF_RANGE {OUT_OF_RANGE}",
+          f"#define REFUSED_MARK ({REFUSED_MARK})    /* faults[agent][1] of a refused agent */",
           # whether every value lies in its range: the non-plastic weights once per call
           # (ranges_call), the per-agent arrays block by block (ranges_block, just before
           # the block's gather reads the same values)
@@ -394,7 +401,7 @@ def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
           "#endif",
           "  blk_t *b = (blk_t *)aligned_alloc(64, (sizeof(blk_t) + 63) / 64 * 64);",
           f"  lane_t *L = (lane_t *)aligned_alloc(64, {buf.bytes(buf.size // buf.lw.LB)});",
-          "  if (!L || !b) { free(L); free(b); return 2; }",
+          "  if (!L || !b) { free(L); free(b); return NO_MEMORY; }",
           f"  memset(L, 0, {buf.bytes(buf.size // buf.lw.LB)}); memset(b, 0, sizeof *b);",
           "  b->P = P; b->L = L; b->A = A; b->a0 = a0; b->nv = nv; b->strict = strict;",
           f"  b->hp = (const uint8_t *)P[{S['hp']}];",
@@ -452,7 +459,7 @@ RUNNER = r"""
    [7] first call (prefault the State), [8] run only the agents an int32 call refused;
    faults: agents x 5 (step, kind, pop, neuron, addr), kind 0 = none, REFUSED_MARK =
    refused (a value of the agent's block is outside the int32 lanes' ranges);
-   returns bits: 1 a fault, 2 out of memory, REFUSED some blocks refused (nothing of
+   returns bits: 1 a fault, NO_MEMORY, REFUSED some blocks refused (nothing of
    theirs ran), OUT_OF_RANGE a weight out of range (nothing ran) */
 extern "C" int ucc_run(void **P, const i64 *io, i64 *faults);
 extern "C" int ucc_run_probed(void **P, const i64 *io, i64 *faults, const i64 *pt, i64 np,

@@ -172,13 +172,13 @@ def accumulator_plan(net, pops, conns, prof) -> AccPlan:
             used = [int(v) for v in W[cn.mask]] + ([0] if not cn.mask.all() else [])
             wmax[c] = w = max((abs(v) for v in W[cn.mask]), default=0)
             wrange[c] = wr = (min(used, default=0), max(used, default=0))
-        counts = [int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])] or [0]
+        n = max(int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])) if cn.mask.size else 0
         key = (k2, int(cn.post_port))
         b = pay.get((k1, int(cn.pre_port)), 0)
-        total[key] = total.get(key, 0) + w * max(counts) * b
+        total[key] = total.get(key, 0) + w * n * b
         lo, hi = _term(wr, (max(plo, -b), min(phi, b)))
         slo, shi = sums.get(key, (0, 0))
-        sums[key] = (slo + lo * max(counts), shi + hi * max(counts))
+        sums[key] = (slo + lo * n, shi + hi * n)
     for inj in net.injects:
         key = (pindex[inj.pop], int(inj.port))
         total[key] = total.get(key, 0) + abs(int(inj.value))
@@ -203,8 +203,9 @@ def uniform_ports(net, pops, conns, wide: dict) -> set:
     the same senders with the same weights: a broadcast, like the gates and the state
     fanned out to the input layer), and no network-file injection reaches only some of
     its neurons.  Such a port is held once per population (int32 lanes, narrow ports
-    only).  ranges_call and ranges_block check that the rows are still identical and host injections
-    uniform, else the call runs on int64 lanes, which hold every neuron's sum."""
+    only).  ranges_call and ranges_block check that the rows are still identical and
+    host injections uniform, else the call runs on int64 lanes, which hold every
+    neuron's sum."""
     from .cgen import injection_neurons
     pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
     ok: dict = {}
