@@ -1,16 +1,22 @@
 """The speed targets, measured side by side in one run and printed as ratios.
 
-    python -m benchmarks.speed            # targets 1, 2, 4, 5 (about a minute)
-    python -m benchmarks.speed --full     # also target 3: the full reproduction (~15 min)
+    python -m benchmarks.speed            # targets 1, 2, 4, 5 (about three minutes)
+    python -m benchmarks.speed --full     # also target 3: the full reproduction (~8 min more)
 
 What a user compares ucc with is a plain tabular Q-learner in Python against
 gymnasium's CartPole, written the usual way; this file carries its own copy
 (:func:`plain_learner`) and measures it first, on the same machine, in the same run.
 Every ucc figure is a whole command (start-up included), timed from outside.
 Not a timed test: the machine is shared and noisy, so read the ratios.  The two ratio
-targets are measured in ``--rounds`` rounds (default 5), each the plain learner and
-then both ucc runs back to back; a target's ratio is the median of its rounds' ratios
-(printed with their range), so a slow or fast spell of the machine moves both sides.
+targets are measured in ``--rounds`` rounds (default 5), each the plain learner, the
+ucc runs back to back, and the plain learner again; a round's learner figure is the mean
+of its two samples, and a target's ratio is the median of its rounds' ratios (printed
+with their range), so a slow or fast spell of the machine moves both sides.
+
+Target 1 is a training run: 10,000 agents for the paper's smallest training budget,
+10,000 updates each (``--updates``; the issue fixes the agents, not the length).  The
+same agents for 300 updates, a run dominated by start-up, are printed beside it
+(``--short``) and are not the target: see docs/engines.md, "Measuring target 1".
 """
 from __future__ import annotations
 
@@ -89,7 +95,11 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--full", action="store_true", help="also run the full reproduction")
     ap.add_argument("--agents", type=int, default=10000)
-    ap.add_argument("--updates", type=int, default=300, help="updates for the batched run")
+    ap.add_argument("--updates", type=int, default=10000,
+                    help="updates per agent of the batched training run (target 1)")
+    ap.add_argument("--short", type=int, default=300,
+                    help="updates per agent of the short batched run printed beside it "
+                         "(0: not run)")
     ap.add_argument("--rounds", "--repeat", dest="rounds", type=int, default=5,
                     help="rounds of the ratio targets (each: the plain learner, then the "
                          "two ucc runs); the ratio is the median of the rounds' ratios")
@@ -104,26 +114,39 @@ def main() -> None:
     # the learner alone has measured 25,000-64,000 updates/s on one day), so each round
     # measures the learner and then both ucc runs, back to back, and each target's ratio
     # is the median of its per-round ratios: a slow or fast spell moves both sides.
-    base, r1, r2 = [], [], []
+    base, r1, r1s, r2, samples = [], [], [], [], []
+
+    def batched(updates):
+        dt = timed(UCC + ["run", net, "--agents", str(args.agents), "--updates",
+                          str(updates)])[0]
+        return args.agents * updates / dt
+
     for _ in range(rounds):
-        b = plain_learner()
-        dt1 = timed(UCC + ["run", net, "--agents", str(args.agents), "--updates",
-                           str(args.updates)])[0]
-        dt2 = timed(UCC + ["run", net, "--updates", "20000"])[0]
-        base.append(b)
-        r1.append(args.agents * args.updates / dt1)
-        r2.append(20000 / dt2)
+        b0 = plain_learner()
+        r1.append(batched(args.updates))
+        if args.short:
+            r1s.append(batched(args.short))
+        r2.append(20000 / timed(UCC + ["run", net, "--updates", "20000"])[0])
+        b1 = plain_learner()
+        samples += [b0, b1]
+        base.append((b0 + b1) / 2)
     b = median(base)
     print(f"plain Python + gymnasium Q-learner: {b:,.0f} updates/s ({1e6 / b:.1f} us per "
-          f"update; median of {rounds}, range {min(base):,.0f}-{max(base):,.0f})\n")
+          f"update; median of {rounds} rounds, samples {min(samples):,.0f}-"
+          f"{max(samples):,.0f})\n")
 
     def ratio_row(name, rates, unit, need):
         q = [r / bb for r, bb in zip(rates, base)]
         row(name, f"{median(rates):,.0f} {unit}", median(q), need,
             spread=f"(rounds: {min(q):.1f}-{max(q):.1f}x)" if rounds > 1 else "")
 
-    ratio_row(f"1. {args.agents:,} agents x {args.updates} updates, whole `ucc run`", r1,
+    ratio_row(f"1. {args.agents:,} agents x {args.updates:,} updates, whole `ucc run`", r1,
               "agent-upd/s", 100)
+    if args.short:
+        q = [r / bb for r, bb in zip(r1s, base)]
+        print(f"{f'   (short run: {args.agents:,} agents x {args.short:,} updates)':<58} "
+              f"{f'{median(r1s):,.0f} agent-upd/s':>26}   {median(q):8.2f}x (start-up "
+              f"dominated; not the target)  (rounds: {min(q):.1f}-{max(q):.1f}x)")
     # 5. memory of that run, measured alone
     r = subprocess.run(["/usr/bin/time", "-f", "%M", *UCC, "run", net, "--agents",
                         str(args.agents), "--updates", "2"], cwd=ROOT,
