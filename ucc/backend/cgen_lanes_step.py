@@ -263,6 +263,9 @@ def _tables(cp: ConnPlan) -> list[str]:
     return o
 
 
+INLINE_SMALL_MAX = 160      # populations + connections up to which small stages inline
+
+
 def _block_struct(pplans, cplans) -> list[str]:
     NP, NC = max(len(pplans), 1), max(len(cplans), 1)
     return [
@@ -273,8 +276,14 @@ def _block_struct(pplans, cplans) -> list[str]:
         f"  int mv[{NC}], mz[{NC}], nd[{NC}], dp[{NC}]; i64 mu[{NC}];",
         "} blk_t;",
         # each stage of a step is a function of its own (small functions keep the C++
-        # compiler's time linear in the network's size); BLK names the block's state
+        # compiler's time linear in the network's size); BLK names the block's state.
+        # The small stages (begin: clears; deliver: one connection's spikes) are inlined
+        # into the step loop while there are few of them (qlearn.yaml, 92 of them: +2.6%
+        # agent-updates/s, +0.6 s to a cold build; docs/engines.md)
         "#define STAGE static __attribute__((noinline)) void",
+        "#define SMALL_STAGE static " + ("inline __attribute__((always_inline)) void"
+                                         if len(pplans) + len(cplans) <= INLINE_SMALL_MAX
+                                         else "__attribute__((noinline)) void"),
         "#define BLK void **P = b->P; lane_t *L = b->L; const i64 A = b->A, a0 = b->a0, "
         "nv = b->nv, s = b->s, step = b->step; const int par = b->par; const V VALID = "
         "b->VALID; const i64 *SEED = b->SEED; const uint8_t *hp = b->hp; int (*sd)[2] = "
@@ -294,7 +303,7 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
     o: list[str] = []
     for pp in pplans:
         k = pp.k
-        o.append(f"STAGE begin{k}(blk_t *b) {{ BLK")
+        o.append(f"SMALL_STAGE begin{k}(blk_t *b) {{ BLK")
         o.append(f"  if (sd[{k}][par]) {{ "
                  + "".join(f"memset(L + (par ? {pp.sent[1][q]} : {pp.sent[0][q]}), 0, "
                            f"{buf.bytes(pp.N)}); " for q in range(pp.pout))
@@ -339,7 +348,7 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
                  + f"tch[{pp.k}] = 1; }}")
     o.append("}")
     for cp in cplans:
-        o.append(f"STAGE deliver{cp.c}(blk_t *b) {{ BLK")
+        o.append(f"SMALL_STAGE deliver{cp.c}(blk_t *b) {{ BLK")
         o.extend(_deliver(cp, S))
         o.append("}")
         if cp.plastic:
