@@ -185,6 +185,20 @@ def test_qlearn_long_run_agrees_with_compiled(qlearn):
     same_now(a, b)
 
 
+def test_small_stages_out_of_line_run_the_same(qlearn, monkeypatch):
+    # a network past INLINE_SMALL_MAX keeps its small stages out of line: same results
+    from ucc.backend import cgen_lanes_step
+    monkeypatch.setenv("UCC_LOAD_CACHE", "off")
+    agents, steps = LB + 5, 9 * 40
+    a = Simulation(qlearn, agents=agents, seed=5, engine="lanes")
+    monkeypatch.setattr(cgen_lanes_step, "INLINE_SMALL_MAX", 0)
+    b = Simulation(qlearn, agents=agents, seed=5, engine="lanes")
+    assert "always_inline" in a.engine.source and "always_inline" not in b.engine.source
+    a.run(steps)
+    b.run(steps)
+    same_now(a, b)
+
+
 def test_run_equals_single_steps(qlearn):
     a = Simulation(qlearn, agents=LB + 2, seed=2, engine="lanes")
     b = Simulation(qlearn, agents=LB + 2, seed=2, engine="lanes")
