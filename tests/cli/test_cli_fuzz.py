@@ -56,3 +56,20 @@ def test_mangled_objects_are_diagnosed(tmp_path, d):
         assert r.exit_code in (0, 1), r.output
         assert "E0999" not in r.output, r.output
         assert r.exception is None or isinstance(r.exception, SystemExit)
+
+
+def test_a_port_or_register_index_outside_the_profile_is_diagnosed(tmp_path):
+    # found by the fuzz test above: disasm declared every port up to the highest index,
+    # and an index of 2^31 hung it.  The first index past the profile's is refused.
+    for key, k, top in (("inputs", 0, P.input_ports), ("outputs", 0, P.output_ports),
+                        ("registers", 1, P.registers)):
+        d = copy.deepcopy(BASE)
+        d[key][k]["index"] = top
+        f = tmp_path / "m.ucx"
+        f.write_text(json.dumps(d))
+        for cmd in ("disasm", "lint"):
+            r = run_cli([cmd, str(f)])
+            assert r.exit_code == 1 and "E0904" in r.output, r.output
+    f = tmp_path / "ok.ucx"
+    f.write_text(json.dumps(BASE))
+    assert run_cli(["disasm", str(f)]).exit_code == 0
