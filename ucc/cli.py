@@ -154,6 +154,18 @@ def load_chip(chip: str | None) -> Profile:
     return load_profile(chip)
 
 
+def _object_chip(obj, where: str) -> Profile:
+    """The profile an object names: a built-in one only (the object file's text is not
+    a path to open; a profile file comes through --chip)."""
+    from .profile import PROFILE_DIR
+    known = sorted(x.stem for x in PROFILE_DIR.glob("*.toml"))
+    if obj.profile not in known:
+        raise fail("E0912", f"{where}: the object names chip profile {obj.profile!r}, "
+                            f"which is not built in ({', '.join(known)}); pass --chip FILE "
+                            "for a profile file")
+    return load_profile(obj.profile)
+
+
 chip_option = click.option(
     "--chip", metavar="FILE_OR_NAME", default=None,
     help="Chip profile: a built-in name (loihi2) or a TOML file. Default: loihi2.")
@@ -318,7 +330,7 @@ def disasm(obj_path, output, chip, annotate, diag_format):
     if Path(obj_path).is_dir():
         raise fail("E0910", f"{obj_path}: is a directory, not an object file")
     obj = load(obj_path)
-    profile = load_chip(chip or obj.profile)
+    profile = load_chip(chip) if chip else _object_chip(obj, obj_path)
     write_output(output, disassemble(obj, profile, obj_path, annotate=annotate))
 
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import difflib
 import json
+import os
+import stat
 from dataclasses import asdict, dataclass, field
 from typing import Iterable
 
@@ -85,6 +87,9 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     return "did you mean " + " or ".join(f"'{c}'" for c in close) + "?"
 
 
+SOURCE_SHOW_MAX = 4 << 20     # bytes: larger files (or non-files) show no source line
+
+
 class SourceCache:
     """Text of source files by path, for rendering the line under a span."""
 
@@ -97,11 +102,14 @@ class SourceCache:
     def line(self, path: str, lineno: int) -> str | None:
         lines = self._text.get(path)
         if lines is None:
-            try:
-                with open(path, encoding="utf-8", errors="replace") as f:
-                    lines = f.read().splitlines()
-            except OSError:
-                lines = []
+            lines = []
+            try:          # a path from an object file may name a FIFO or /dev/zero
+                st = os.stat(path)
+                if stat.S_ISREG(st.st_mode) and st.st_size <= SOURCE_SHOW_MAX:
+                    with open(path, encoding="utf-8", errors="replace") as f:
+                        lines = f.read().splitlines()
+            except (OSError, ValueError):
+                pass
             self._text[path] = lines
         if 1 <= lineno <= len(lines):
             return lines[lineno - 1]

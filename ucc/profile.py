@@ -121,6 +121,8 @@ def load_profile(name_or_path: str | Path | None = None) -> Profile:
     if not path.suffix and not path.exists():
         path = PROFILE_DIR / f"{name_or_path}.toml"
     where = str(name_or_path)
+    if path.exists() and not path.is_file():
+        raise ProfileError(f"{where}: not a regular file (a chip profile is a TOML file)")
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:

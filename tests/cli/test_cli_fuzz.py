@@ -73,3 +73,46 @@ def test_a_port_or_register_index_outside_the_profile_is_diagnosed(tmp_path):
     f = tmp_path / "ok.ucx"
     f.write_text(json.dumps(BASE))
     assert run_cli(["disasm", str(f)]).exit_code == 0
+
+
+def _ucc(*args, cwd=None):
+    # a subprocess with a timeout: a regression here hangs, and must fail instead
+    import subprocess
+    import sys
+    return subprocess.run([sys.executable, "-m", "ucc.cli", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_paths_named_inside_an_object_are_not_opened_blindly(tmp_path):
+    # found in review: lint read the object's 'source' path to show a line (a FIFO hung
+    # it, /dev/zero ate memory) and disasm loaded the object's 'profile' field as a path
+    import os
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    d = copy.deepcopy(BASE)
+    d["source"] = str(fifo)
+    d["source_map"] = [[str(fifo), 1, 1]] * len(d["words"])
+    f = tmp_path / "src.ucx"
+    f.write_text(json.dumps(d))
+    r = _ucc("lint", str(f))
+    assert r.returncode in (0, 1) and "E0999" not in r.stderr + r.stdout, r.stderr
+    d = copy.deepcopy(BASE)
+    d["profile"] = str(fifo)
+    f.write_text(json.dumps(d))
+    r = _ucc("disasm", str(f))
+    assert r.returncode == 1 and "E0912" in r.stderr and "not built in" in r.stderr, r.stderr
+    assert _ucc("disasm", str(f), "--chip", "loihi2").returncode == 0
+    r = _ucc("disasm", str(f), "--chip", str(fifo))
+    assert r.returncode == 1 and "not a regular file" in r.stderr, r.stderr
+
+
+def test_the_vm_refuses_an_object_with_an_index_outside_the_profile(tmp_path):
+    # 'ucc run' indexed the register file by the object's index (E0999 IndexError)
+    d = copy.deepcopy(BASE)
+    d["registers"][1]["index"] = 99
+    (tmp_path / "p.ucx").write_text(json.dumps(d))
+    (tmp_path / "n.yaml").write_text("steps: 2\npopulations:\n  A:\n    program: p.ucx\n"
+                                     "    size: 2\nconnections: []\n")
+    for engine in ("reference", "lanes"):
+        r = _ucc("run", "n.yaml", "--agents", "2", "--engine", engine, cwd=tmp_path)
+        assert r.returncode == 1 and "E0904" in r.stderr and "p.ucx" in r.stderr, r.stderr
