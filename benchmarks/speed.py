@@ -1,22 +1,27 @@
 """The speed targets, measured side by side in one run and printed as ratios.
 
-    python -m benchmarks.speed            # targets 1, 2, 4, 5 (about three minutes)
-    python -m benchmarks.speed --full     # also target 3: the full reproduction (~8 min more)
+    python -m benchmarks.speed            # targets 1, 2, 4, 5 (about two minutes, both cores)
+    python -m benchmarks.speed --full     # also target 3: the full reproduction (~5 min more)
 
 What a user compares ucc with is a plain tabular Q-learner in Python against
 gymnasium's CartPole, written the usual way; this file carries its own copy
-(:func:`plain_learner`) and measures it first, on the same machine, in the same run.
+(:func:`plain_learner`) and measures it in every round, on the same machine, in the
+same run.
 Every ucc figure is a whole command (start-up included), timed from outside.
 Not a timed test: the machine is shared and noisy, so read the ratios.  The two ratio
 targets are measured in ``--rounds`` rounds (default 5), each the plain learner, the
 ucc runs back to back, and the plain learner again; a round's learner figure is the mean
-of its two samples, and a target's ratio is the median of its rounds' ratios (printed
-with their range), so a slow or fast spell of the machine moves both sides.
+of its two samples (at least their combined rate, so conservative), and a target's
+ratio is the median of its rounds' ratios (printed with their range, and with how many
+rounds fell short when the median meets the target), so a slow or fast spell of the
+machine moves both sides.
 
-Target 1 is a training run: 10,000 agents for the paper's smallest training budget,
-10,000 updates each (``--updates``; the issue fixes the agents, not the length).  The
-same agents for 300 updates, a run dominated by start-up, are printed beside it
-(``--short``) and are not the target: see docs/engines.md, "Measuring target 1".
+Target 1 is a training run: 10,000 agents (on the lanes engine, which ``ucc run``
+picks) for the paper's smallest training budget, 10,000 updates each (``--updates``).
+The issue fixes the agents and that start-up counts, not the run's length: the length
+is this benchmark's choice.  The same agents for 300 updates, where start-up and the
+State's first touch are about 40% of the process, are printed beside it (``--short``)
+and are not the target: see docs/engines.md, "Measuring target 1".
 """
 from __future__ import annotations
 
@@ -79,9 +84,11 @@ def timed(cmd: list[str]) -> tuple[float, int]:
 
 
 def row(name: str, figure: str, ratio: float, need: float, unit: str = "x",
-        spread: str = "") -> None:
+        spread: str = "", short_rounds: int = 0) -> None:
     ok = "met" if ratio >= need else "NOT met"
-    print(f"{name:<58} {figure:>26}   {ratio:8.2f}{unit} (target {need:g}{unit}: {ok})"
+    if ratio >= need and short_rounds:
+        ok += f" by the median; {short_rounds} round{'s' * (short_rounds > 1)} short"
+    print(f"{name:<62} {figure:>26}   {ratio:8.2f}{unit} (target {need:g}{unit}: {ok})"
           + (f"  {spread}" if spread else ""))
 
 
@@ -101,10 +108,13 @@ def main() -> None:
                     help="updates per agent of the short batched run printed beside it "
                          "(0: not run)")
     ap.add_argument("--rounds", "--repeat", dest="rounds", type=int, default=5,
-                    help="rounds of the ratio targets (each: the plain learner, then the "
-                         "two ucc runs); the ratio is the median of the rounds' ratios")
+                    help="rounds of the ratio targets (each: the plain learner, the ucc "
+                         "runs, the plain learner again); the ratio is the median of the "
+                         "rounds' ratios")
     args = ap.parse_args()
     rounds = max(1, args.rounds)
+    if args.agents < 1 or args.updates < 1 or args.short < 0:
+        ap.error("--agents and --updates must be at least 1, --short at least 0")
 
     net = str(ROOT / "programs" / "qlearn.yaml")
     print(f"machine: {os.cpu_count()} cores; load {os.getloadavg()[0]:.2f}")
@@ -112,8 +122,9 @@ def main() -> None:
     timed(UCC + ["run", net, "--updates", "1", "--agents", "16"])   # lanes engine
     # 1 and 2 are ratios to the plain learner.  The machine's speed drifts (a shared VM:
     # the learner alone has measured 25,000-64,000 updates/s on one day), so each round
-    # measures the learner and then both ucc runs, back to back, and each target's ratio
-    # is the median of its per-round ratios: a slow or fast spell moves both sides.
+    # measures the learner, the ucc runs back to back and the learner again, and each
+    # target's ratio is the median of its per-round ratios: a slow or fast spell moves
+    # both sides.
     base, r1, r1s, r2, samples = [], [], [], [], []
 
     def batched(updates):
@@ -129,24 +140,28 @@ def main() -> None:
         r2.append(20000 / timed(UCC + ["run", net, "--updates", "20000"])[0])
         b1 = plain_learner()
         samples += [b0, b1]
-        base.append((b0 + b1) / 2)
+        base.append((b0 + b1) / 2)    # >= their combined rate (the harmonic mean): it
+        #                               can only make ucc's ratios smaller
     b = median(base)
     print(f"plain Python + gymnasium Q-learner: {b:,.0f} updates/s ({1e6 / b:.1f} us per "
           f"update; median of {rounds} rounds, samples {min(samples):,.0f}-"
           f"{max(samples):,.0f})\n")
 
+    def spread(q):
+        return f"(rounds: {min(q):.1f}-{max(q):.1f}x)" if rounds > 1 else ""
+
     def ratio_row(name, rates, unit, need):
         q = [r / bb for r, bb in zip(rates, base)]
-        row(name, f"{median(rates):,.0f} {unit}", median(q), need,
-            spread=f"(rounds: {min(q):.1f}-{max(q):.1f}x)" if rounds > 1 else "")
+        row(name, f"{median(rates):,.0f} {unit}", median(q), need, spread=spread(q),
+            short_rounds=sum(x < need for x in q))
 
-    ratio_row(f"1. {args.agents:,} agents x {args.updates:,} updates, whole `ucc run`", r1,
-              "agent-upd/s", 100)
+    ratio_row(f"1. {args.agents:,} agents x {args.updates:,} updates (training), whole "
+              "`ucc run`", r1, "agent-upd/s", 100)
     if args.short:
         q = [r / bb for r, bb in zip(r1s, base)]
-        print(f"{f'   (short run: {args.agents:,} agents x {args.short:,} updates)':<58} "
-              f"{f'{median(r1s):,.0f} agent-upd/s':>26}   {median(q):8.2f}x (start-up "
-              f"dominated; not the target)  (rounds: {min(q):.1f}-{max(q):.1f}x)")
+        print(f"{f'   (short run: {args.agents:,} agents x {args.short:,} updates)':<62} "
+              f"{f'{median(r1s):,.0f} agent-upd/s':>26}   {median(q):8.2f}x (start-up weighs in; "
+              f"not the target)  {spread(q)}")
     # 5. memory of that run, measured alone
     r = subprocess.run(["/usr/bin/time", "-f", "%M", *UCC, "run", net, "--agents",
                         str(args.agents), "--updates", "2"], cwd=ROOT,

@@ -3,7 +3,8 @@ state in and out, spike delivery, accumulator bounds (learning: ucc.backend.
 cgen_lanes_learn), and the block function
 that runs the stages of every step in the reference's order (begin, injections,
 deliver, bound, every population, learning).  Each stage is a function of its own, so
-the compiler's time stays linear in the size of the network."""
+the compiler's time stays linear in the size of the network; the small ones (begin,
+deliver) are inlined into the step loop while the network is small (SMALL_STAGE)."""
 from __future__ import annotations
 
 from .cgen import I64_MAX, I64_MIN, CodegenError, _carray, _csr, _int, injection_neurons
@@ -278,8 +279,8 @@ def _block_struct(pplans, cplans) -> list[str]:
         # each stage of a step is a function of its own (small functions keep the C++
         # compiler's time linear in the network's size); BLK names the block's state.
         # The small stages (begin: clears; deliver: one connection's spikes) are inlined
-        # into the step loop while there are few of them (qlearn.yaml, 92 of them: +2.6%
-        # agent-updates/s, +0.6 s to a cold build; docs/engines.md)
+        # into the step loop while there are few of them (qlearn.yaml, 92 of them: +3-6%
+        # agent-updates/s in alternating runs, +0.6 s to a cold build; docs/engines.md)
         "#define STAGE static __attribute__((noinline)) void",
         "#define SMALL_STAGE static " + ("inline __attribute__((always_inline)) void"
                                          if len(pplans) + len(cplans) <= INLINE_SMALL_MAX
