@@ -157,8 +157,8 @@ def load_chip(chip: str | None) -> Profile:
 def _object_chip(obj, where: str) -> Profile:
     """The profile an object names: a built-in one only (the object file's text is not
     a path to open; a profile file comes through --chip)."""
-    from .profile import PROFILE_DIR
-    known = sorted(x.stem for x in PROFILE_DIR.glob("*.toml"))
+    from .profile import builtin_profiles
+    known = builtin_profiles()
     if obj.profile not in known:
         raise fail("E0912", f"{where}: the object names chip profile {obj.profile!r}, "
                             f"which is not built in ({', '.join(known)}); pass --chip FILE "

@@ -113,6 +113,11 @@ def _validate(p: Profile, where: str) -> None:
         raise bad("imm_bits", "immediates may not be wider than the state")
 
 
+def builtin_profiles() -> list[str]:
+    """The names of the chip profiles that ship with ucc."""
+    return sorted(x.stem for x in PROFILE_DIR.glob("*.toml"))
+
+
 def load_profile(name_or_path: str | Path | None = None) -> Profile:
     """Load a profile by name (``loihi2``) or by path to a TOML file."""
     if name_or_path is None:
@@ -126,7 +131,7 @@ def load_profile(name_or_path: str | Path | None = None) -> Profile:
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        known = ", ".join(sorted(x.stem for x in PROFILE_DIR.glob("*.toml")))
+        known = ", ".join(builtin_profiles())
         raise ProfileError(f"{where}: no such chip profile (built in: {known})") from None
     except (OSError, UnicodeDecodeError) as e:
         raise ProfileError(f"{where}: cannot read chip profile: {e}") from None

@@ -85,8 +85,7 @@ class Program:
 
 def load_program(obj: Object, profile: Profile, path: str) -> Program:
     """Decode and check an object for execution (raises DiagnosticError on a bad object)."""
-    from ucc.backend.disasm import check_indices
-    check_indices(obj, profile, path)      # registers and ports the profile has (E0904)
+    obj.check_indices(profile, path)       # registers and ports the profile has (E0904)
     ops: list[Op] = []
     n = len(obj.words)
     for addr, word in enumerate(obj.words):

@@ -78,10 +78,11 @@ def test_payload_bounds_of_the_input_layer():
 def test_qlearn_accumulates_on_int32_lanes():
     net = load_network(str(ROOT / "programs" / "qlearn.yaml"))
     st = State(net, 1, 1)
-    wide, pay, wmax, _, _ = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
+    wide, pay, wrange, _ = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
     assert len(wide) > 10 and not any(wide.values())
     plastic = [c for c, cs in enumerate(st.conns) if cs.conn.plastic]
-    assert plastic and not set(plastic) & set(wmax) and max(wmax.values()) == 8
+    wmax = max(max(-lo, hi) for lo, hi in wrange.values())      # the largest |w|
+    assert plastic and not set(plastic) & set(wrange) and wmax == 8
 
 
 def _fan_in_net():
@@ -100,7 +101,7 @@ def _fan_in_net():
 def test_a_sum_that_needs_int64_is_wide_and_exact():
     net = _fan_in_net()
     st = State(net, 1, 1)
-    wide, _, _, _, _ = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
+    wide, _, _, _ = LW.accumulator_plan(net, list(st.pops.values()), list(st.conns), P)
     assert wide[(1, 0)]
     agents = 17
     v = np.array([[HI, HI] if a % 2 else [LO, HI] for a in range(agents)], dtype=np.int64)
@@ -171,7 +172,7 @@ def test_signed_sums_of_ports():
     plo, phi = P.payload_range
     plan = _plan(_relay_net())
     assert plan.sums[(1, 0)] == (plo, phi) and LW.never_clips(plan.sums, (1, 0), P)
-    assert plan.wrange[0] == (1, 1)                # what ranges_ok accepts of the weights
+    assert plan.wrange[0] == (1, 1)                # what ranges_call accepts of the weights
     plan = _plan(_relay_net(weight=-1))            # -1 * -2^23 leaves the range
     assert plan.sums[(1, 0)] == (-phi, -plo) and not LW.never_clips(plan.sums, (1, 0), P)
     assert not LW.never_clips(_plan(_relay_net(senders=2)).sums, (1, 0), P)
@@ -223,7 +224,7 @@ def test_a_host_payload_outside_the_payload_range_runs_on_int64_lanes():
 
 def test_a_host_weight_outside_the_generated_range_runs_on_int64_lanes():
     """The proof that T's port never clips rests on its weight being 1: a host write of
-    -1 (within |w| <= 1) lets -1 * -2^23 reach 2^23, which must clip; ranges_ok checks
+    -1 (within |w| <= 1) lets -1 * -2^23 reach 2^23, which must clip; ranges_call checks
     the weights' range, so that call runs on int64 lanes, exactly."""
     net = _relay_net()
     sims = [Simulation(net, agents=17, seed=1, engine=e) for e in ("reference", "lanes")]
@@ -295,7 +296,7 @@ def _broadcast_net(inject_neurons="all"):
 def _uniform(net):
     st = State(net, 1, 1)
     pops, conns = list(st.pops.values()), list(st.conns)
-    wide, _, _, _, _ = LW.accumulator_plan(net, pops, conns, P)
+    wide, _, _, _ = LW.accumulator_plan(net, pops, conns, P)
     return LW.uniform_ports(net, pops, conns, wide)
 
 

@@ -44,23 +44,9 @@ class Names:
         return self.regs.get(i, f"r{i}")
 
 
-def check_indices(obj: Object, profile: Profile, where: str = "<object>") -> None:
-    """Every register and port of ``obj`` has an index the profile has (a mangled object
-    could name port 2^31, and the disassembler declares every port up to the highest)."""
-    for what, items, n in (("register", obj.registers, profile.registers),
-                           ("input port", obj.inputs, profile.input_ports),
-                           ("output port", obj.outputs, profile.output_ports)):
-        for x in items:
-            if not 0 <= x.index < n:
-                raise error("E0904", f"{where}: {what} '{x.name}' has index {x.index}, "
-                                     f"outside 0..{n - 1}", None,
-                            f"the {profile.name} chip profile has {n} {what}s; pass "
-                            "--chip if the object was built for another")
-
-
 def decode_all(obj: Object, profile: Profile, where: str = "<object>"
                ) -> list[tuple[Instr, list[int]]]:
-    check_indices(obj, profile, where)
+    obj.check_indices(profile, where)
     out = []
     for addr, w in enumerate(obj.words):
         try:

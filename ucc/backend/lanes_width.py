@@ -123,10 +123,9 @@ def payload_bounds(prog, prof) -> list[int]:
 
 class AccPlan(NamedTuple):
     """accumulator_plan's answer, keyed by (population index, input port) or (population
-    index, output port) for ``pay``, connection index for ``wmax`` and ``wrange``."""
+    index, output port) for ``pay``, connection index for ``wrange``."""
     wide: dict      # the port's sum needs int64 lanes
     pay: dict       # the payload bound of an output port
-    wmax: dict      # |w| bound of a non-plastic connection's synapses
     wrange: dict    # [lo, hi] of its weight matrix: ranges_call checks it (host writes)
     sums: dict      # [lo, hi] of a port's sum without host injections
 
@@ -156,7 +155,7 @@ def accumulator_plan(net, pops, conns, prof) -> AccPlan:
         for q, b in enumerate(payload_bounds(ps.prog, prof)):
             pay[(k, q)] = b
     wlo, whi = prof.weight_range
-    wmax, wrange = {}, {}
+    wrange = {}
     total: dict = {}
     sums: dict = {}
     for c, cs in enumerate(conns):
@@ -170,7 +169,7 @@ def accumulator_plan(net, pops, conns, prof) -> AccPlan:
             # a row's sum is bounded by the synapses' count times their weights' bound
             W = cs.W.astype(object)
             used = [int(v) for v in W[cn.mask]] + ([0] if not cn.mask.all() else [])
-            wmax[c] = w = max((abs(v) for v in W[cn.mask]), default=0)
+            w = max((abs(v) for v in W[cn.mask]), default=0)      # |w| bound
             wrange[c] = wr = (min(used, default=0), max(used, default=0))
         n = max(int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])) if cn.mask.size else 0
         key = (k2, int(cn.post_port))
@@ -185,7 +184,7 @@ def accumulator_plan(net, pops, conns, prof) -> AccPlan:
         slo, shi = sums.get(key, (0, 0))
         sums[key] = (slo + min(0, int(inj.value)), shi + max(0, int(inj.value)))
     wide = {key: t + PENDING_BOUND > INT32_MAX for key, t in total.items()}
-    return AccPlan(wide, pay, wmax, wrange, sums)
+    return AccPlan(wide, pay, wrange, sums)
 
 
 def never_clips(sums: dict, key, prof) -> bool:

@@ -108,6 +108,20 @@ class Object:
             raise error("E0901", f"malformed ucc object: {type(e).__name__}: {e}", None,
                         f"file: {where}") from None
 
+    def check_indices(self, profile: Profile, where: str = "<object>") -> None:
+        """Every register and port has an index the profile has (a mangled object could
+        name port 2^31: the disassembler declares every port up to the highest, and the
+        VM indexes its register file by them)."""
+        for what, items, n in (("register", self.registers, profile.registers),
+                               ("input port", self.inputs, profile.input_ports),
+                               ("output port", self.outputs, profile.output_ports)):
+            for x in items:
+                if not 0 <= x.index < n:
+                    raise error("E0904", f"{where}: {what} '{x.name}' has index {x.index}, "
+                                         f"outside 0..{n - 1}", None,
+                                f"the {profile.name} chip profile has {n} {what}s; pass "
+                                "--chip if the object was built for another")
+
     def validate(self, profile: Profile, where: str = "<object>") -> None:
         """Check that every word decodes under ``profile``."""
         for addr, w in enumerate(self.words):
