@@ -60,7 +60,7 @@ def rate(net, engine, agents, updates, seed=1):
 def cold_build(net, engine: str) -> None:
     """Code generation + compile time of a C engine with an empty cache, then warm the
     real cache."""
-    import vm.compiled as C
+    import vm.engines.compiled as C
     from vm.sim import ENGINES
     from vm.state import State
     cls = ENGINES[engine]

@@ -21,7 +21,7 @@ compiled engine's libraries), so a second start-up reads them back instead:
 
 Callers: ``ucc.frontend.compile_file_cached`` (``.uc`` objects, checked against every
 included file), ``vm.yamlnode.compose`` (YAML node trees), ``vm.loader`` (rules) and
-``ucc.backend.cgen_lanes.generate_cached`` (the lanes engine's C++ and layout).
+``vm.codegen.lanes.generate_cached`` (the lanes engine's C++ and layout).
 """
 from __future__ import annotations
 
@@ -50,7 +50,7 @@ def directory() -> Path:
     v = os.environ.get(ENV, "").strip()
     if v.lower() not in _ON + _OFF:
         return Path(v)
-    return Path(cache_root()) / "load"      # the same root as vm.compiled.cache_dir()
+    return Path(cache_root()) / "load"      # the same root as vm.engines.compiled.cache_dir()
 
 
 def code_fingerprint() -> str:

@@ -117,7 +117,7 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
                          trace=click.echo if trace else None, probes=list(probes))
     except KeyError as e:
         raise _user(f"--probe: {e.args[0]}") from None
-    except RuntimeError as e:                  # vm.compiled.CompilerUnavailable
+    except RuntimeError as e:                  # vm.engines.compiled.CompilerUnavailable
         raise _user(f"--engine {engine}: {e}") from None
     engine = sim.engine.name
     if policy is not None:

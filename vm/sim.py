@@ -10,37 +10,15 @@
 """
 from __future__ import annotations
 
-import importlib
-from collections.abc import Mapping
-
 import numpy as np
 
-from .compiled import CompilerUnavailable
+from .engines import ENGINES
+from .engines.compiled import CompilerUnavailable
 from .program import resolve_register
 from .spec import Network, Probe, resolve_probe
 from .state import State
 
 
-class _Engines(Mapping):
-    """name -> engine class; each engine's module is imported when first asked for (a
-    one-agent ``ucc run`` needs only the compiled engine: start-up is most of its time)."""
-    WHERE = {"reference": ("vm.reference", "ReferenceEngine"),
-             "batched": ("vm.batched", "BatchedEngine"),
-             "compiled": ("vm.compiled", "CompiledEngine"),
-             "lanes": ("vm.lanes", "LanesEngine")}
-
-    def __getitem__(self, name: str):
-        mod, cls = self.WHERE[name]
-        return getattr(importlib.import_module(mod), cls)
-
-    def __iter__(self):
-        return iter(self.WHERE)
-
-    def __len__(self) -> int:
-        return len(self.WHERE)
-
-
-ENGINES = _Engines()
 
 
 MAX_STATE_BYTES = 8 << 30

@@ -7,8 +7,8 @@ from ucc.ir import LoweredProgram, MInstr, Port, Register
 from ucc.isa.encoding import operand_range
 from ucc.isa.kernels import Scalar
 from ucc.isa.table import ALU, BRANCH, END, INSTRUCTIONS, JUMP, READ
-from ucc.lint.intervals import analyze
-from ucc.lint.unit import from_program
+from ucc.analysis.intervals import analyze
+from ucc.analysis.unit import from_program
 from ucc.profile import default_profile
 
 P = default_profile()

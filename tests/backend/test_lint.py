@@ -5,7 +5,7 @@ from ucc.diag import Span
 from ucc.ir import Label, LoweredProgram, MInstr, Port, Register
 from ucc.lint import CODES, lint_object, lint_program
 from ucc.lint.cycles import worst_case_cycles
-from ucc.lint.unit import from_program
+from ucc.analysis.unit import from_program
 from ucc.backend.assemble import assemble
 from ucc.profile import default_profile
 

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-import vm.compiled as C
-import vm.lanes as LN
+import vm.engines.compiled as C
+import vm.engines.lanes as LN
 from vm import Simulation, load_network
-from vm.compiled import CompilerUnavailable, compiler
+from vm.engines.compiled import CompilerUnavailable, compiler
 from vm.sim import LANES_MIN_AGENTS, auto_engines
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "vm"))

@@ -1,4 +1,4 @@
-"""The gate-check shortcut of both C engines (cgen._gate_prefix): a program that starts
+"""The gate-check shortcut of both C engines (cgen.gate_prefix): a program that starts
 'rdin rX, gate; bz rX, <end>' or 'rdin rX, gate; bnz rX, L; end' (what
 ``if gate == 0 { end }`` lowers to) costs one test per neuron while its gate is zero,
 and its only effect then is rX = 0.  Checked against the reference with some agents
@@ -16,7 +16,7 @@ sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
 import test_vm_diff as D  # noqa: E402
 import vmbuild  # noqa: E402
-from ucc.backend.cgen import _gate_prefix  # noqa: E402
+from vm.codegen.cgen import gate_prefix  # noqa: E402
 from vmbuild import P, add_pop, network, obj  # noqa: E402
 
 # r0 = gate; a neuron let through adds its input to r1 and sends it
@@ -39,7 +39,7 @@ def _net(form):
 @pytest.mark.parametrize("form", FORMS)
 def test_the_gate_check_is_recognised(form):
     net = _net(form)
-    assert _gate_prefix(net.populations["X"].program.ops, P) == (0, 0)
+    assert gate_prefix(net.populations["X"].program.ops, P) == (0, 0)
 
 
 @pytest.mark.parametrize("engine", ENGINES)

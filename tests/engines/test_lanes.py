@@ -1,4 +1,4 @@
-"""The lanes engine (C++ by ucc.backend.cgen_lanes: agents in blocks of LB SIMD lanes)
+"""The lanes engine (C++ by vm.codegen.lanes: agents in blocks of LB SIMD lanes)
 against the reference interpreter and the compiled engine, bit for bit: every piece of
 state after every step, and faults (kind, population, neuron, agent, step, word).
 
@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT / "tests" / "vm"))
 sys.path.insert(0, str(ROOT / "tests" / "conformance"))
 sys.path.insert(0, str(ROOT / "tests" / "engines"))
 
-from ucc.backend.cgen_lanes import LB  # noqa: E402
+from vm.codegen.lanes import LB  # noqa: E402
 from ucc.isa.table import MNEMONICS  # noqa: E402
 from vm import Simulation, VMFault, load_network  # noqa: E402
 
@@ -187,7 +187,7 @@ def test_qlearn_long_run_agrees_with_compiled(qlearn):
 
 def test_small_stages_out_of_line_run_the_same(qlearn, monkeypatch):
     # a network past INLINE_SMALL_MAX keeps its small stages out of line: same results
-    from ucc.backend import cgen_lanes_step
+    from vm.codegen import lanes_step as cgen_lanes_step
     monkeypatch.setenv("UCC_LOAD_CACHE", "off")
     agents, steps = LB + 5, 9 * 40
     a = Simulation(qlearn, agents=agents, seed=5, engine="lanes")
@@ -339,7 +339,7 @@ def test_user_names_never_reach_the_cpp_source(monkeypatch):
 
 
 def test_engine_is_registered():
-    from vm.lanes import LanesEngine
+    from vm.engines.lanes import LanesEngine
     sim = Simulation(network_of_one(), engine="lanes")
     assert isinstance(sim.engine, LanesEngine) and sim.engine.name == "lanes"
 

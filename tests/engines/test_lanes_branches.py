@@ -14,7 +14,7 @@ sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
 import test_vm_diff as D  # noqa: E402
 import vmbuild  # noqa: E402
-from ucc.backend.cgen_lanes import _branch_chains  # noqa: E402
+from vm.codegen.lanes import branch_chains  # noqa: E402
 from vmbuild import add_pop, network, obj, program  # noqa: E402
 
 if not vmbuild.lanes_available():            # pragma: no cover
@@ -41,11 +41,11 @@ def test_chains_found():
     ops = program(obj("br", CHAIN, regs=["a", "b", "acc", "n"], inputs=["x", "y"],
                       outputs=["p"])).ops
     labels = sorted({int(op.target) for op in ops if op.klass == "branch"})
-    assert [int(x.addr) for x in _branch_chains(ops, labels)[2]] == [2, 3, 4]
+    assert [int(x.addr) for x in branch_chains(ops, labels)[2]] == [2, 3, 4]
     ops = program(obj("br", SPLIT, regs=["a", "b", "acc", "n"], inputs=["x", "y"],
                       outputs=["p"])).ops
     labels = sorted({int(op.target) for op in ops if op.klass == "branch"})
-    chains = _branch_chains(ops, labels)
+    chains = branch_chains(ops, labels)
     assert all(4 not in [int(x.addr) for x in run[1:]] for run in chains.values())
 
 

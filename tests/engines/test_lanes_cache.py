@@ -1,5 +1,5 @@
 """The lanes engine's generated source through the start-up cache
-(ucc.backend.cgen_lanes.generate_cached): a hit is the source generate() writes, and the
+(vm.codegen.lanes.generate_cached): a hit is the source generate() writes, and the
 key changes with every input generate() reads."""
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
-from ucc.backend import cgen_lanes  # noqa: E402
+from vm.codegen import lanes as cgen_lanes  # noqa: E402
 from vm import Simulation, load_network  # noqa: E402
 from vm.spec import Inject  # noqa: E402
 from vm.state import State  # noqa: E402

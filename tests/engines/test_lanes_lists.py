@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT / "tests" / "engines"))
 
 import test_vm_diff as D  # noqa: E402
 from test_lanes_learning import PROG, final_states  # noqa: E402
-from ucc.backend.cgen_lanes import SPIKE_LIST_MIN  # noqa: E402
+from vm.codegen.plan import SPIKE_LIST_MIN  # noqa: E402
 from vmbuild import lanes_available  # noqa: E402
 
 if not lanes_available():                    # pragma: no cover

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
-from ucc.backend.cgen import written_before_read  # noqa: E402
+from vm.codegen.cgen import written_before_read  # noqa: E402
 from ucc.isa.table import ALU, BRANCH, END, JUMP, READ  # noqa: E402
 from vmbuild import obj, program  # noqa: E402
 

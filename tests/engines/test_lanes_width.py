@@ -1,4 +1,4 @@
-"""int32 lanes (ucc.backend.lanes_width): the proofs that intermediates fit, the payload
+"""int32 lanes (vm.codegen.width): the proofs that intermediates fit, the payload
 and accumulator analysis, and the int64 fallback when the State holds a value int32
 lanes cannot (host writes).  The random-program tests of test_lanes.py run on int32
 lanes, with wide accumulators (random payloads into a fan-in of three)."""
@@ -14,7 +14,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "vm"))
 
-from ucc.backend import lanes_width as LW  # noqa: E402
+from vm.codegen import width as LW  # noqa: E402
 from ucc.isa.encoding import operand_range  # noqa: E402
 from ucc.isa.kernels import Scalar  # noqa: E402
 from ucc.isa.table import ALU, INSTRUCTIONS  # noqa: E402

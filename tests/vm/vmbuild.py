@@ -127,7 +127,7 @@ def run_network(name, engine, agents, seed=5):
 def lanes_available() -> bool:
     """Whether the lanes engine builds here (it needs a C++ compiler, `cc -x c++`)."""
     from vm import Simulation
-    from vm.compiled import CompilerUnavailable
+    from vm.engines.compiled import CompilerUnavailable
     net = network()
     add_pop(net, "X", obj("nop", [("end",)]), 1)
     try:

@@ -30,8 +30,8 @@ def listing(obj: Object, profile: Profile, where: str = "<object>") -> str:
             labels.setdefault(addr, []).append(name)
     regs = ", ".join(f"r{r.index}={r.name}" for r in sorted(obj.registers, key=lambda r: r.index))
     width = (profile.word_bits + 3) // 4
-    from ..lint.cycles import worst_case_cycles
-    from ..lint.unit import from_object
+    from ..analysis.cycles import worst_case_cycles
+    from ..analysis.unit import from_object
     cycles = worst_case_cycles(from_object(obj, profile, where))
     out = [f"; {obj.name}: {len(obj.words)} words, chip profile {profile.name}, worst case "
            f"{cycles} cycles per step (budget {profile.cycle_budget})",

@@ -68,7 +68,7 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
                         trials=trials, network=network)
         runner.resolve_network(network)
         if "vm" in params.platforms:
-            from vm.compiled import compiler
+            from vm.engines.compiled import compiler
             compiler()                                  # a C compiler, before any work
         client = None
         if executor == "dask":
@@ -78,7 +78,7 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
         done_rows = runner.prepare(out, params)
     except ExperimentError as e:
         raise fail("E0930", str(e)) from None
-    except RuntimeError as e:                           # vm.compiled.CompilerUnavailable
+    except RuntimeError as e:                           # vm.engines.compiled.CompilerUnavailable
         raise fail("E0930", f"--platform vm: {e}") from None
 
     done = {(r["platform"], r["budget"], r["seed"]) for r in done_rows}

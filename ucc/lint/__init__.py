@@ -15,7 +15,7 @@ from ..diag import SOURCES, Diagnostic
 from ..ir import LoweredProgram
 from ..profile import Profile
 from . import cycles, mixing, overflow, sends, shifts, uninit, unused
-from .unit import Unit, from_object, from_program
+from ..analysis.unit import Unit, from_object, from_program
 
 CHECKS = (unused, uninit, shifts, overflow, mixing, cycles, sends)
 CODES: dict[str, str] = {c: s for mod in CHECKS for c, s in mod.CODES.items()}

@@ -7,7 +7,7 @@ consistently: pick one.
 """
 from __future__ import annotations
 
-from .unit import Op, Unit, forward
+from ..analysis.unit import Op, Unit, forward
 
 CODES = {"W0402": "saturating and wrapping arithmetic mixed on one value"}
 

@@ -8,8 +8,8 @@ width for a temporary.  ``mod`` instructions are intended wraps and never warn;
 """
 from __future__ import annotations
 
-from .intervals import analyze
-from .unit import Unit
+from ..analysis.intervals import analyze
+from ..analysis.unit import Unit
 
 CODES = {"W0401": "possible overflow: result may exceed the destination's range",
          "W0403": "a value outside a state register's declared range may be stored in it"}

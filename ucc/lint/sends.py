@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from ..isa.table import SEND
-from .unit import Op, Unit, forward
+from ..analysis.unit import Op, Unit, forward
 
 CODES = {"W0601": "output port sent twice on one path through a time step"}
 

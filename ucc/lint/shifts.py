@@ -3,8 +3,8 @@ W0302: a shift by the state width or more."""
 from __future__ import annotations
 
 from ..isa.table import G_SHIFT
-from .intervals import analyze
-from .unit import Unit
+from ..analysis.intervals import analyze
+from ..analysis.unit import Unit
 
 CODES = {
     "W0301": "signed right shift of a possibly negative value without chosen rounding",

@@ -2,7 +2,7 @@
 is written on some path through this time step's program."""
 from __future__ import annotations
 
-from .unit import Op, Unit, forward
+from ..analysis.unit import Op, Unit, forward
 
 CODES = {"W0201": "temporary register read before it is written on some path"}
 

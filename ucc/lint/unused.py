@@ -3,7 +3,7 @@ never used."""
 from __future__ import annotations
 
 from ..isa.table import READ, SEND
-from .unit import Unit
+from ..analysis.unit import Unit
 
 CODES = {
     "W0101": "input port is never read",

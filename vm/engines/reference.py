@@ -3,7 +3,7 @@
 It executes the decoded words with the :class:`ucc.isa.kernels.Scalar` kernel and the
 ISA table's semantics functions, delivers spikes with explicit loops, and evaluates
 learning rules with exact fractions.  It is written to be read, not to be fast; the
-batched engine (``vm.batched``) must agree with it bit for bit.
+batched engine (``vm.engines.batched``) must agree with it bit for bit.
 """
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ from fractions import Fraction
 from ucc.isa.kernels import Scalar
 from ucc.isa.table import ALU, BRANCH, END, JUMP, READ, SEND, TRACE
 
-from .faults import fault_from
-from .rng import synapse_bits
-from .state import State
+from ..faults import fault_from
+from ..rng import synapse_bits
+from ..state import State
 
 
 class ReferenceEngine:

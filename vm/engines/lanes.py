@@ -1,6 +1,6 @@
-"""The lanes engine: the network as C++ with agents in SIMD lanes (ucc.backend.cgen_lanes).
+"""The lanes engine: the network as C++ with agents in SIMD lanes (vm.codegen.lanes).
 
-Same contract as :class:`vm.compiled.CompiledEngine` (it reuses its build cache, pointer
+Same contract as :class:`vm.engines.compiled.CompiledEngine` (it reuses its build cache, pointer
 table, parity bookkeeping and fault reporting); only the generated code differs: blocks
 of agents run in lockstep, one vector operation per instruction, with predicated
 forward branches.  Lanes are int32 (16 agents per 512-bit vector) where the profile's
@@ -24,11 +24,11 @@ import os
 
 import numpy as np
 
-from ucc.backend import cgen_lanes
-from ucc.backend.cgen_lanes_step import NO_MEMORY, OUT_OF_RANGE, REFUSED, REFUSED_MARK
+from ..codegen import lanes as cgen_lanes
+from ..codegen.lanes_step import NO_MEMORY, OUT_OF_RANGE, REFUSED, REFUSED_MARK
 
 from .compiled import FLAGS, CompiledEngine, build
-from .faults import VMFault
+from ..faults import VMFault
 
 # C++ for the vector extensions' ?:, without exceptions or RTTI (no C++ runtime needed)
 LANE_FLAGS = ["-x", "c++", "-fno-exceptions", "-fno-rtti"] + (

@@ -15,9 +15,9 @@ import numpy as np
 from ucc.isa.kernels import Array
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
-from .faults import fault_from
-from .rng import synapse_bits
-from .state import State
+from ..faults import fault_from
+from ..rng import synapse_bits
+from ..state import State
 
 I64 = np.int64
 

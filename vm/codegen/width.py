@@ -1,4 +1,4 @@
-"""Which values of the lanes engine fit int32 lanes (ucc.backend.cgen_lanes).
+"""Which values of the lanes engine fit int32 lanes (vm.codegen.lanes).
 
 int32 lanes hold 16 agents per 512-bit vector, int64 lanes 8.  Registers, traces,
 weights, tags and payloads are profile-width values, so they always fit int32; what may
@@ -10,7 +10,7 @@ int64 lanes (``VW``) exactly as the int64 engine does.
 The proofs assume that the State's values lie in their ranges (registers in the state
 range, payloads within their port's bound, weights within the bounds seen here);
 the generated code checks that (``ranges_call`` once per call, ``ranges_block`` before
-each block's gather), and the engine runs what fails it on int64 lanes (vm.lanes).
+each block's gather), and the engine runs what fails it on int64 lanes (vm.engines.lanes).
 """
 from __future__ import annotations
 
@@ -95,11 +95,11 @@ def rule_fits32(lr, prof) -> bool:
 
 def payload_bounds(prog, prof) -> list[int]:
     """Per output port, the largest payload magnitude the program can send: the lint's
-    interval analysis (ucc.lint.intervals) of the register at each ``send``, with every
+    interval analysis (ucc.analysis.intervals) of the register at each ``send``, with every
     declared range widened to what the VM actually enforces (registers: the state
     range, inputs: the payload range), clipped to the payload range."""
-    from ucc.lint.intervals import analyze
-    from ucc.lint.unit import from_object
+    from ucc.analysis.intervals import analyze
+    from ucc.analysis.unit import from_object
     unit = from_object(prog.obj, prof)
     slo, shi = prof.state_range
     plo, phi = prof.payload_range

@@ -1,6 +1,6 @@
-"""C++ code generation for the ``lanes`` VM engine (vm/lanes.py): agents in SIMD lanes.
+"""C++ code generation for the ``lanes`` VM engine (vm/engines/lanes.py): agents in SIMD lanes.
 
-The ``compiled`` engine (ucc.backend.cgen) runs one agent at a time.  This generator
+The ``compiled`` engine (vm.codegen.cgen) runs one agent at a time.  This generator
 runs a *block* of agents in lockstep: every register, port, trace and weight of the
 block is a vector ``V`` with one lane per agent (GCC's vector extensions, compiled as C++
 so that ``c ? a : b`` works on vectors), and every decoded instruction is one vector
@@ -10,7 +10,7 @@ only when :func:`native32` proves that every intermediate of its template fits i
 for any operands in the state range; the others (multiplies, wide shifts) widen their
 operands to int64 (``VW``), compute exactly as the int64 lanes do, and narrow the bounded
 result.  Accumulators and event counters are int64 in both widths.  The instruction's expression is the compiled engine's: both take it from
-:data:`ucc.backend.cgen.TEMPLATES` and bound it with :func:`ucc.backend.cgen._bound_policy`
+:data:`vm.codegen.cgen.TEMPLATES` and bound it with :func:`vm.codegen.cgen.bound_policy`
 (the two macros the templates use, SHL and BOOL, have a scalar and a vector definition),
 so there is one table of instruction semantics.
 
@@ -29,24 +29,24 @@ evaluates only the synapses its last evaluation changed and those whose x0 colum
 trace row changed.  These memos live in the block, so they start fresh each call.
 
 The per-instruction code is here; the step around it (gather and scatter, delivery,
-bounds, learning, the block function) is in :mod:`ucc.backend.cgen_lanes_step`.
+bounds, learning, the block function) is in :mod:`vm.codegen.lanes_step`.
 
 Faults: a lane records its first fault; the block stops after the population in which
 one of its lanes faulted, so the earliest (step, population, agent, neuron) is the
 reference's.  Identifiers are made from indices only and every pasted value goes through
-:func:`ucc.backend.cgen._int`.
+:func:`vm.codegen.cgen.lit`.
 """
 from __future__ import annotations
 
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
-from .cgen import (HEADER, CodegenError, K, Layout, _bound_policy, _gate_prefix, _int,
+from .cgen import (HEADER, CodegenError, K, Layout, bound_policy, clip_expr, gate_prefix, lit,
                    template, trace_index, written_before_read)
-from .lanes_width import (Width, accumulator_plan, fits32, native32, never_clips,
-                          uniform_ports)
+from .lanes_step import RUNNER, emit_block, emit_tables, emit_transfer, probe_rows
+from .plan import Buf, ConnPlan, PopPlan
+from .width import Width, accumulator_plan, fits32, native32, uniform_ports
 
 LB = Width(32).LB                  # agents per block with int32 lanes (the default)
-SPIKE_LIST_MIN = 16                # populations this large keep lists of who spiked
 
 POP_SLOTS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
              "acc_clips", "trace_clips")
@@ -132,113 +132,6 @@ static inline int ANY(V m) {                     /* any lane non-zero */
 """
 
 
-class Buf:
-    """Offsets (in narrow lane values) of the lane arrays in a block's buffer; a wide
-    array holds int64 lanes (accumulators, event counters)."""
-
-    def __init__(self, lw: Width):
-        self.lw = lw
-        self.size = 0
-
-    def take(self, arrays: int, wide: bool = False) -> int:
-        off = self.size
-        self.size += arrays * self.lw.LB * (self.lw.wide if wide else 1)
-        return off
-
-    def take_ints(self, n: int) -> int:
-        """Room for n int32 (spike lists)."""
-        return self.take(-(-4 * n // (self.lw.es * self.lw.LB)))
-
-    def bytes(self, arrays: int, wide: bool = False) -> int:
-        """Bytes of ``arrays`` lane arrays (memset and memcpy sizes)."""
-        return arrays * self.lw.LB * (8 if wide else self.lw.es)
-
-
-def _regs_used(prog) -> list[int]:
-    """Every register an instruction names (operand or not: the C names them all)."""
-    return sorted({0} | {getattr(op, f) for op in prog.ops for f in ("rd", "ra", "rb")})
-
-
-class PopPlan:
-    """Where one population's lane arrays live in the block buffer."""
-
-    def __init__(self, k, ps, prof, buf: Buf, need_traces: bool, wide_acc, pay,
-                 uniform=frozenset(), sums=None):
-        self.k, self.ps, self.lw = k, ps, buf.lw
-        self.N = N = int(ps.pop.size)
-        self.prog = ps.prog
-        self.used = _regs_used(ps.prog)
-        self.written = {op.rd for op in ps.prog.ops if op.klass in (ALU, READ)}
-        for r in self.used:
-            if not 0 <= r < prof.registers:
-                raise CodegenError(f"register {r} out of range")
-        self.pin, self.pout = ps.acc.shape[0], ps.out.shape[0]
-        self.T = max(prof.traces, 1)
-        self.has_trace = any(op.klass == TRACE for op in ps.prog.ops)
-        self.local_traces = self.has_trace or need_traces
-        self.reg = {r: buf.take(N) for r in self.used}
-        self.ovf = {r: buf.take(1, wide=True) for r in self.used}
-        self.tr = [buf.take(N) for _ in range(self.T)] if self.local_traces else []
-        self.trc = [buf.take(1, wide=True) for _ in range(self.T)] if self.has_trace else []
-        # int64 accumulators only where the dendritic sum may not fit the lanes
-        self.accw = [buf.lw.bits == 64 or wide_acc.get((k, q), False) for q in range(self.pin)]
-        # a uniform port (lanes_width.uniform_ports) holds one sum for all its neurons
-        self.accu = [(k, q) in uniform for q in range(self.pin)]
-        self.acc = [buf.take(1 if u else N, wide=w) for w, u in zip(self.accw, self.accu)]
-        # a port whose sum never leaves the payload range is bounded only when host
-        # injections arrive (int32 lanes: ranges_call and ranges_block check the bounds
-        # this rests on)
-        self.noclip = [sums is not None and never_clips(sums, (k, q), prof)
-                       for q in range(self.pin)]
-        self.pay = [pay.get((k, q), 0) for q in range(self.pout)]     # payload bounds
-        self.accc = [buf.take(1, wide=True) for _ in range(self.pin)]
-        self.out = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
-        self.sent = [[buf.take(N) for _ in range(self.pout)] for _ in (0, 1)]
-        # a large population also lists, per port and buffer, the neurons that sent on
-        # any lane ([0] the count): deliveries and learning visit those, not all N
-        self.lists = N >= SPIKE_LIST_MIN
-        self.sl = ([[buf.take_ints(N + 1) for _ in range(self.pout)] for _ in (0, 1)]
-                   if self.lists else [])
-
-    def acc_type(self, q: int) -> str:
-        """C type of accumulator port q's lane array (int64 where the sum may not fit)."""
-        return "i64" if self.accw[q] else "lane_t"
-
-    def acc_read(self, q: int, ptr: str) -> str:
-        """The narrow lanes of port q at ``ptr`` (an int64 sum is bounded: narrowing is exact)."""
-        return f"NAR(LDW({ptr}))" if self.accw[q] else f"LD({ptr})"
-
-    def acc_now(self, q: int) -> str:
-        """Neuron n's narrow lanes of port q inside a population's function (a uniform
-        port's were read once, into ``UA{q}``, before the neuron loop)."""
-        return f"UA{q}" if self.accu[q] else self.acc_read(q, f"ACC{q} + n * LB")
-
-    def acc_of(self, q: int, base: str) -> str:
-        """Neuron n's lanes of port q from its array ``base`` (one for all: uniform)."""
-        return base if self.accu[q] else f"{base} + n * LB"
-
-
-class ConnPlan:
-    def __init__(self, c, cs, buf: Buf, pre: PopPlan, post: PopPlan, T: int):
-        self.c, self.cs, self.cn = c, cs, cs.conn
-        self.pre, self.post = pre, post
-        self.plastic = cs.conn.plastic
-        mask = cs.conn.mask
-        self.Q, self.Pn = mask.shape
-        self.syn = [(j, i) for j in range(self.Q) for i in range(self.Pn) if mask[j, i]]
-        self.sidx = {ji: s for s, ji in enumerate(self.syn)}
-        if self.plastic:
-            n = len(self.syn)
-            self.W = buf.take(n)
-            self.Tg = buf.take(n)
-            self.clips = buf.take(1, wide=True)
-            self.mx = buf.take(self.Pn)            # memo: x0 as at the last quiet evaluation
-            self.ml = buf.take_ints(self.Pn + 1) if pre.lists else None   # its spike list
-            self.my = buf.take(T * self.Q)         # memo: traces as then
-            # two lists of the synapses the last evaluation changed (int32 indices)
-            self.D = buf.take(-(-2 * 4 * len(self.syn) // (buf.lw.es * buf.lw.LB)) or 1)
-
-
 # --------------------------------------------------------------------------- programs
 def _labels(ops) -> list[int]:
     """Addresses that some branch or jump targets (inside the program)."""
@@ -247,27 +140,23 @@ def _labels(ops) -> list[int]:
                    and op.target < n})
 
 
-def _clip(v: str, lo: int, hi: int) -> str:
-    return f"{v} < {_int(lo)} ? {_int(lo)} : {v} > {_int(hi)} ? {_int(hi)} : {v}"
-
-
 def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) -> None:
     """One instruction on all lanes: V values, m the active lanes (-1 / 0)."""
     kind, tpl = template(op)
     addr = int(op.addr)
     if track:
         o.append(f"  cyc += m & {int(op.cycles)}; {{ const V e = m & (cyc > "
-                 f"{_int(prof.cycle_budget)}); if (ANY(e)) FAULTS(2, {addr}, e); }}")
+                 f"{lit(prof.cycle_budget)}); if (ANY(e)) FAULTS(2, {addr}, e); }}")
     ab = f"const V a = r{op.ra}, b = r{op.rb}; (void)a; (void)b;"
     if kind == ALU:
-        bound, event = _bound_policy(op.ins.policy, Kc)
+        bound, event = bound_policy(op.ins.policy, Kc)
         if pp.lw.bits == 64 or native32(op, prof):
             T, Z, ab2, narrow = "V", "ZV", ab, ""
         else:                    # widened: int64 lanes, exactly as the 64-bit engine
             T, Z, narrow = "VW", "ZW", "NAR"
             ab2 = f"const VW a = WID(r{op.ra}), b = WID(r{op.rb}); (void)a; (void)b;"
             if op.ins.policy == "sat":     # the same bound, as min/max (see CLIPW)
-                bound = f"r = CLIPW(v, {_int(Kc.lo)}, {_int(Kc.hi)});"
+                bound = f"r = CLIPW(v, {lit(Kc.lo)}, {lit(Kc.hi)});"
         s = f"  {{ {ab2} const {T} v = {Z} + ({tpl('a', 'b', int(op.imm), Kc)}); {T} r; {bound}"
         if event:
             ne = "NEQW(r, v)" if narrow else "(r != v)"
@@ -290,20 +179,20 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         plo, phi = prof.payload_range
         q = int(op.port)
         push = (f" if (ANY(m) && !ANY(s0)) SL{q}[1 + SL{q}[0]++] = n;" if pp.lists else "")
-        o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', plo, phi)}, s0 = LD(SNT{q}); "
+        o.append(f"  {{ const V v = r{op.ra}, w = {clip_expr('v', plo, phi)}, s0 = LD(SNT{q}); "
                  f"ST(OUT{q}, m ? w : LD(OUT{q})); ST(SNT{q}, s0 | (m & 1)); "
                  f"snd |= ANY(m);{push} }}")
     elif kind == TRACE:
         idx = trace_index(op, pp.T)
         lo, hi = prof.trace_range
-        o.append(f"  {{ const V v = r{op.ra}, w = {_clip('v', lo, hi)}; "
+        o.append(f"  {{ const V v = r{op.ra}, w = {clip_expr('v', lo, hi)}; "
                  f"const V old = LD(Y{idx}), c = m & (w != v); STW(YC{idx}, LDW(YC{idx}) - WID(c)); "
                  f"chg |= ANY(c | (m & (w != old))); ST(Y{idx}, m ? w : old); }}")
     elif kind == NOP:
         o.append("  ;")
 
 
-def _branch_chains(ops, labels) -> dict:
+def branch_chains(ops, labels) -> dict:
     """addr -> the run of conditional branches starting there that all go to the same
     target with nothing between them and no label inside the run (the short-circuit
     '&&' of an 'if').  A lane takes the target if any condition holds for it, as
@@ -353,7 +242,7 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
             o.append(f"  lane_t *YB{t} = L + {pp.tr[t]}; i64 *YC{t} = (i64 *)(L + {pp.trc[t]}); (void)YB{t}; "
                      f"(void)YC{t};")
     temps = written_before_read(ops)        # temporaries cannot keep a population awake
-    g = _gate_prefix(ops, prof)
+    g = gate_prefix(ops, prof)
     gate_off = ""
     if g is not None:
         # 'rdin rX, gate; bz rX, <end>' with the gate 0 on every lane: only rX = 0
@@ -380,7 +269,7 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
     if track:
         o.append("    V cyc = ZV;")
     body: list[str] = []
-    chains = {} if track else _branch_chains(ops, labels)
+    chains = {} if track else branch_chains(ops, labels)
     skip = set()
     for op in ops:
         a = int(op.addr)
@@ -454,7 +343,6 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
                       plan.sums if plan else None)
               for k, ps in enumerate(pops)]
     T = max(prof.traces, 1)
-    from .cgen_lanes_step import RUNNER, _block, _tables, _transfer, probe_rows
     cplans = [ConnPlan(c, cs, buf, pplans[pindex[cs.conn.pre]], pplans[pindex[cs.conn.post]], T)
               for c, cs in enumerate(conns)]
     for cp in cplans:
@@ -465,15 +353,15 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
            f"typedef {lw.ctype} lane_t; typedef u{lw.ctype} ulane_t;", VECTOR_HEADER,
            FAULTS_MACRO]
     for cp in cplans:
-        out.extend(_tables(cp))
+        out.extend(emit_tables(cp))
     for pp in pplans:
         out.append(f"#define KPOP {pp.k}")
         out.extend(_pop_function(pp, prof, Kc))
         out.append("#undef KPOP")
-    out.extend(_transfer(pplans, cplans, S, prof))
-    out.extend(_block(net, pplans, cplans, pindex, prof, S, buf))
+    out.extend(emit_transfer(pplans, cplans, S, prof))
+    out.extend(emit_block(net, pplans, cplans, pindex, prof, S, buf))
     out.append(RUNNER)
-    L.probe_rows = probe_rows(pplans)          # for vm.lanes.LanesEngine.run_probed
+    L.probe_rows = probe_rows(pplans)          # for vm.engines.lanes.LanesEngine.run_probed
     return "\n".join(out) + "\n", L
 
 

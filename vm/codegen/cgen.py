@@ -1,4 +1,4 @@
-"""C code generation for the ``compiled`` VM engine (vm/compiled.py).
+"""C code generation for the ``compiled`` VM engine (vm/engines/compiled.py).
 
 :func:`generate` turns a loaded network (its decoded programs, connections, learning
 rules, injections and chip profile) into one C translation unit.  Per population there is
@@ -15,7 +15,7 @@ instruction's policy (wrap / sat / mod / exact) then bounds it exactly as
 
 Nothing the user wrote is pasted into the C source: identifiers are made from indices
 (``p3``, ``c7``, ``L12``), and the only values written are Python ints checked by
-:func:`_int` (so a crafted population or program name cannot inject code).
+:func:`lit` (so a crafted population or program name cannot inject code).
 
 The generated code is agent-major: ``ucc_run`` loops over agents (OpenMP, when there are
 enough of them) and runs all requested steps of one agent before the next, since agents
@@ -38,7 +38,7 @@ class CodegenError(Exception):
     """The network cannot be compiled (the caller may fall back to another engine)."""
 
 
-def _int(v) -> str:
+def lit(v) -> str:
     """An integer literal for C; refuses anything that is not an int in int64 range."""
     if isinstance(v, bool) or not isinstance(v, numbers.Integral):
         raise CodegenError(f"not an integer: {v!r}")
@@ -62,7 +62,7 @@ def _shl(x, s):
 def _sext(a, b, i, K):
     if i == 0:
         return "0LL"
-    return f"((({a}) & {_int((1 << i) - 1)}) ^ {_int(1 << (i - 1))}) - {_int(1 << (i - 1))}"
+    return f"((({a}) & {lit((1 << i) - 1)}) ^ {lit(1 << (i - 1))}) - {lit(1 << (i - 1))}"
 
 
 TEMPLATES: dict[str, tuple[str, object]] = {
@@ -72,46 +72,46 @@ TEMPLATES: dict[str, tuple[str, object]] = {
     "adds":   (ALU, lambda a, b, i, K: f"{a} + {b}"),
     "subs":   (ALU, lambda a, b, i, K: f"{a} - {b}"),
     "addm":   (ALU, lambda a, b, i, K: f"{a} + {b}"),
-    "addi":   (ALU, lambda a, b, i, K: f"{a} + {_int(i)}"),
-    "addsi":  (ALU, lambda a, b, i, K: f"{a} + {_int(i)}"),
+    "addi":   (ALU, lambda a, b, i, K: f"{a} + {lit(i)}"),
+    "addsi":  (ALU, lambda a, b, i, K: f"{a} + {lit(i)}"),
     "neg":    (ALU, lambda a, b, i, K: f"-{a}"),
     "abs":    (ALU, lambda a, b, i, K: f"({a} < 0 ? -{a} : {a})"),
     # multiply (operands are at most 32 bits: the exact product fits int64)
     "mul":    (ALU, lambda a, b, i, K: f"{a} * {b}"),
     "mulm":   (ALU, lambda a, b, i, K: f"{a} * {b}"),
     "mulsh":  (ALU, lambda a, b, i, K: f"({a} * {b}) >> {i}"),
-    "mulshr": (ALU, lambda a, b, i, K: f"({a} * {b} + {_int((1 << i) >> 1)}) >> {i}"),
+    "mulshr": (ALU, lambda a, b, i, K: f"({a} * {b} + {lit((1 << i) >> 1)}) >> {i}"),
     # bitwise
     "and":    (ALU, lambda a, b, i, K: f"{a} & {b}"),
     "or":     (ALU, lambda a, b, i, K: f"{a} | {b}"),
     "xor":    (ALU, lambda a, b, i, K: f"{a} ^ {b}"),
     "not":    (ALU, lambda a, b, i, K: f"~{a}"),
-    "andi":   (ALU, lambda a, b, i, K: f"{a} & {_int(i)}"),
-    "ori":    (ALU, lambda a, b, i, K: f"{a} | {_int(i)}"),
-    "xori":   (ALU, lambda a, b, i, K: f"{a} ^ {_int(i)}"),
-    "zext":   (ALU, lambda a, b, i, K: f"{a} & {_int((1 << i) - 1)}"),
+    "andi":   (ALU, lambda a, b, i, K: f"{a} & {lit(i)}"),
+    "ori":    (ALU, lambda a, b, i, K: f"{a} | {lit(i)}"),
+    "xori":   (ALU, lambda a, b, i, K: f"{a} ^ {lit(i)}"),
+    "zext":   (ALU, lambda a, b, i, K: f"{a} & {lit((1 << i) - 1)}"),
     "sext":   (ALU, _sext),
     # shifts (register amounts use the low 5 bits of rb, as the table says)
     "sll":    (ALU, lambda a, b, i, K: _shl(a, f"({b} & 31)")),
-    "srl":    (ALU, lambda a, b, i, K: f"({a} & {_int(K.mask)}) >> ({b} & 31)"),
+    "srl":    (ALU, lambda a, b, i, K: f"({a} & {lit(K.mask)}) >> ({b} & 31)"),
     "sra":    (ALU, lambda a, b, i, K: f"{a} >> ({b} & 31)"),
     "srar":   (ALU, lambda a, b, i, K: f"({a} + ((1LL << ({b} & 31)) >> 1)) >> ({b} & 31)"),
     "slli":   (ALU, lambda a, b, i, K: _shl(a, str(i))),
-    "srli":   (ALU, lambda a, b, i, K: f"({a} & {_int(K.mask)}) >> {i}"),
+    "srli":   (ALU, lambda a, b, i, K: f"({a} & {lit(K.mask)}) >> {i}"),
     "srai":   (ALU, lambda a, b, i, K: f"{a} >> {i}"),
-    "srari":  (ALU, lambda a, b, i, K: f"({a} + {_int((1 << i) >> 1)}) >> {i}"),
+    "srari":  (ALU, lambda a, b, i, K: f"({a} + {lit((1 << i) >> 1)}) >> {i}"),
     # compare / select
     "slt":    (ALU, lambda a, b, i, K: f"BOOL({a} < {b})"),
     "sle":    (ALU, lambda a, b, i, K: f"BOOL({a} <= {b})"),
     "seq":    (ALU, lambda a, b, i, K: f"BOOL({a} == {b})"),
     "sne":    (ALU, lambda a, b, i, K: f"BOOL({a} != {b})"),
-    "slti":   (ALU, lambda a, b, i, K: f"BOOL({a} < {_int(i)})"),
+    "slti":   (ALU, lambda a, b, i, K: f"BOOL({a} < {lit(i)})"),
     "min":    (ALU, lambda a, b, i, K: f"({a} <= {b} ? {a} : {b})"),
     "max":    (ALU, lambda a, b, i, K: f"({a} >= {b} ? {a} : {b})"),
     # moves and constants
     "mov":    (ALU, lambda a, b, i, K: f"{a}"),
-    "ldi":    (ALU, lambda a, b, i, K: _int(i)),
-    "lui":    (ALU, lambda a, b, i, K: _int(i << K.imm_bits)),
+    "ldi":    (ALU, lambda a, b, i, K: lit(i)),
+    "lui":    (ALU, lambda a, b, i, K: lit(i << K.imm_bits)),
     # ports and traces (fixed C per class, see _emit_op)
     "rdin":   (READ, None),
     "send":   (SEND, None),
@@ -168,13 +168,13 @@ POP_FIELDS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "trace
 CONN_FIELDS = ("W", "T", "clips", "mvalid", "mu", "mx", "my")
 
 
-def _bound_policy(policy: str, K: K) -> tuple[str, bool]:
+def bound_policy(policy: str, K: K) -> tuple[str, bool]:
     """C statement computing r from v under policy; whether an event is possible."""
     if policy == "exact":
         return "r = v;", False
     if policy == "sat":
-        return f"r = v < {_int(K.lo)} ? {_int(K.lo)} : v > {_int(K.hi)} ? {_int(K.hi)} : v;", True
-    wrap = f"r = ((v + {_int(1 << (K.bits - 1))}) & {_int(K.mask)}) - {_int(1 << (K.bits - 1))};"
+        return f"r = v < {lit(K.lo)} ? {lit(K.lo)} : v > {lit(K.hi)} ? {lit(K.hi)} : v;", True
+    wrap = f"r = ((v + {lit(1 << (K.bits - 1))}) & {lit(K.mask)}) - {lit(1 << (K.bits - 1))};"
     return wrap, policy == "wrap"
 
 
@@ -217,10 +217,10 @@ def _emit_op(op, k: int, nops: int, prof, Kc: K, track: bool, out: list[str]) ->
     addr = int(op.addr)
     out.append(f"L{addr}:")
     if track:
-        out.append(f"  cyc += {int(op.cycles)}; if (cyc > {_int(prof.cycle_budget)}) "
+        out.append(f"  cyc += {int(op.cycles)}; if (cyc > {lit(prof.cycle_budget)}) "
                    f"FAULT(2, {addr});")
     if kind == ALU:
-        bound, event = _bound_policy(op.ins.policy, Kc)
+        bound, event = bound_policy(op.ins.policy, Kc)
         s = f"  {{ i64 v = {tpl(a, b, i, Kc)}, r; {bound}"
         if event:
             s += (f" if (r != v) {{ ovf[{int(op.rd)} * A + a]++; chg = 1; "
@@ -237,14 +237,14 @@ def _emit_op(op, k: int, nops: int, prof, Kc: K, track: bool, out: list[str]) ->
         out.append(f"  r{op.rd} = acc[{int(op.port)} * AN + lane];")
     elif kind == SEND:
         plo, phi = prof.payload_range
-        out.append(f"  {{ i64 v = {a}; v = v < {_int(plo)} ? {_int(plo)} : v > {_int(phi)} ? "
-                   f"{_int(phi)} : v; out[{int(op.port)} * AN + lane] = v; "
+        out.append(f"  {{ i64 v = {a}; v = v < {lit(plo)} ? {lit(plo)} : v > {lit(phi)} ? "
+                   f"{lit(phi)} : v; out[{int(op.port)} * AN + lane] = v; "
                    f"sent[{int(op.port)} * AN + lane] = 1; snd = 1; }}")
     elif kind == TRACE:
         idx = trace_index(op, max(prof.traces, 1))
         lo, hi = prof.trace_range
-        out.append(f"  {{ i64 v = {a}; v = v < {_int(lo)} ? {_int(lo)} : v > {_int(hi)} ? "
-                   f"{_int(hi)} : v; if (v != {a}) {{ trc[{idx} * A + a]++; chg = 1; }} "
+        out.append(f"  {{ i64 v = {a}; v = v < {lit(lo)} ? {lit(lo)} : v > {lit(hi)} ? "
+                   f"{lit(hi)} : v; if (v != {a}) {{ trc[{idx} * A + a]++; chg = 1; }} "
                    f"if (tr[{idx} * AN + lane] != v) {{ tr[{idx} * AN + lane] = v; chg = 1; }} }}")
     elif kind == END:
         out.append("  goto Lend;")
@@ -311,7 +311,7 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
     if track:
         out.append("    i64 cyc = 0;")
     temps = written_before_read(ops)        # temporaries cannot keep a population awake
-    g = _gate_prefix(ops, prof)
+    g = gate_prefix(ops, prof)
     if g is not None:
         # 'rdin rX, gate; bz rX, <end>': with a zero gate the lane only sets rX = 0
         x, port = g
@@ -342,7 +342,7 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
     out.append("")
 
 
-def _gate_prefix(ops, prof):
+def gate_prefix(ops, prof):
     """(rX, port) if the program starts with the usual gate check: 'rdin rX, port;
     bz rX, T' where T ends the program, or 'rdin rX, port; bnz rX, T; end' (what
     ``if gate == 0 { end }`` lowers to), within the cycle budget; else None.  With the
@@ -369,7 +369,7 @@ def _fault_macro() -> str:
             "fault[2] = KPOP; fault[3] = n; fault[4] = (addr); return 1; } while (0)")
 
 
-HEADER = r"""/* generated by ucc.backend.cgen: do not edit */
+HEADER = r"""/* generated by vm.codegen.cgen: do not edit */
 #include <stdint.h>
 #include <string.h>
 typedef int64_t i64;
@@ -427,7 +427,7 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     return "\n".join(out) + "\n", L
 
 
-def _csr(mask, by: str):
+def csr(mask, by: str):
     """Synapses of a (post, pre) mask grouped by pre (by='pre') as (ptr, post, flat)."""
     Q, Pn = mask.shape
     ptr, post, flat = [0], [], []
@@ -440,7 +440,7 @@ def _csr(mask, by: str):
     return ptr, post, flat
 
 
-def _carray(ctype: str, name: str, vals: list[int]) -> str:
+def carray(ctype: str, name: str, vals: list[int]) -> str:
     body = ", ".join(str(int(v)) for v in vals) or "0"
     return f"static const {ctype} {name}[] = {{{body}}};"
 
@@ -450,12 +450,12 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
     np_ = len(pops)
     # synapse tables
     for c, cs in enumerate(conns):
-        ptr, post, flat = _csr(cs.conn.mask, "pre")
-        o.append(_carray("int32_t", f"c{c}_ptr", ptr))
-        o.append(_carray("int32_t", f"c{c}_post", post))
-        o.append(_carray("int32_t", f"c{c}_flat", flat))
+        ptr, post, flat = csr(cs.conn.mask, "pre")
+        o.append(carray("int32_t", f"c{c}_ptr", ptr))
+        o.append(carray("int32_t", f"c{c}_post", post))
+        o.append(carray("int32_t", f"c{c}_flat", flat))
         # the pre-synaptic neurons that have synapses at all (gate fan-outs use one)
-        o.append(_carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1)
+        o.append(carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1)
                                                  if ptr[i + 1] > ptr[i]]))
         if cs.conn.plastic:
             Q, Pn = cs.conn.mask.shape
@@ -465,13 +465,13 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                     if cs.conn.mask[j, i]:
                         sj.append(j)
                         si.append(i)
-            o.append(_carray("int32_t", f"c{c}_sj", sj))
-            o.append(_carray("int32_t", f"c{c}_si", si))
+            o.append(carray("int32_t", f"c{c}_sj", sj))
+            o.append(carray("int32_t", f"c{c}_si", si))
             rp = [0]
             for j in range(Q):
                 rp.append(rp[-1] + int(cs.conn.mask[j].sum()))
-            o.append(_carray("int32_t", f"c{c}_rp", rp))
-            o.append(_carray("uint8_t", f"c{c}_m", [int(x) for x in cs.conn.mask.ravel()]))
+            o.append(carray("int32_t", f"c{c}_rp", rp))
+            o.append(carray("uint8_t", f"c{c}_m", [int(x) for x in cs.conn.mask.ravel()]))
     # injections of the network file, by step
     injs = sorted(net.injects, key=lambda x: x.step)
     o.append("static int agent(void **P, i64 A, i64 a, i64 step0, i64 nsteps, int par, "
@@ -515,14 +515,14 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         N = int(pops[k].pop.size)
         port = int(inj.port)
         ns = injection_neurons(inj, N, pops[k].acc.shape[0])
-        o.append(f"    if (step == {_int(inj.step)}) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
+        o.append(f"    if (step == {lit(inj.step)}) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
                  f"i64 AN = A * {N};")
         if inj.neurons is None:
             o.append(f"      for (i64 n = 0; n < {N}; n++) acc[{port} * AN + a * {N} + n] += "
-                     f"{_int(inj.value)};")
+                     f"{lit(inj.value)};")
         else:
             for n in ns:
-                o.append(f"      acc[{port} * AN + a * {N} + {n}] += {_int(inj.value)};")
+                o.append(f"      acc[{port} * AN + a * {N} + {n}] += {lit(inj.value)};")
         o.append(f"      tch[{k}] = 1; tq[{base[k] + port}] = 1; }}")
     # deliver
     for c, cs in enumerate(conns):
@@ -554,10 +554,10 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         p = S[("pop", k)]
         N, pin = int(ps.pop.size), ps.acc.shape[0]
         if sat:
-            b = f"i64 r = v < {_int(plo)} ? {_int(plo)} : v > {_int(phi)} ? {_int(phi)} : v;"
+            b = f"i64 r = v < {lit(plo)} ? {lit(plo)} : v > {lit(phi)} ? {lit(phi)} : v;"
         else:
-            b = (f"i64 r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)}) + "
-                 f"({_int(plo)});")
+            b = (f"i64 r = ((v - ({lit(plo)})) & {lit((1 << prof.payload_bits) - 1)}) + "
+                 f"({lit(plo)});")
         o.append(f"    if (tch[{k}]) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
                  f"i64 *cl = (i64 *)P[{p['acc_clips']}]; const i64 AN = A * {N};")
         o.append(f"      for (int q = 0; q < {pin}; q++) {{ if (!tq[{base[k]} + q]) continue; "
@@ -590,7 +590,7 @@ def rule_total(rule, binary=()) -> str:
         if coef.denominator != 1:
             raise CodegenError("rule coefficient is not an integer after scaling")
         rest = [v for v in term.vars if v not in binary]
-        p = "(" + " * ".join([_int(int(coef))] + rest) + ")"
+        p = "(" + " * ".join([lit(int(coef))] + rest) + ")"
         for v in sorted(set(term.vars) & set(binary)):
             p = f"(-{v} & {p})"
         parts.append(p)
@@ -631,7 +631,7 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
     o.append("      (void)xv; (void)trs;")
     upat = "0LL"
     for K in us:
-        o.append(f"      const i64 u{K} = (step & {_int((1 << K) - 1)}) == 0;")
+        o.append(f"      const i64 u{K} = (step & {lit((1 << K) - 1)}) == 0;")
         upat += f" | (u{K} << {us.index(K)})"
     o.append(f"      const i64 upat = {upat};")
     o.append(f"      uint8_t *mv = (uint8_t *)P[{pc['mvalid']}]; "
@@ -679,15 +679,15 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
                 o.append(f"            dl = (tot + synapse_bits(seed, {int(cn.index)}ULL, "
                          f"{ri}ULL, (u64)step, (u64)j, (u64)i, {d})) >> {d};")
             elif d:
-                o.append(f"            dl = (tot + {_int(1 << (d - 1))}) >> {d};")
+                o.append(f"            dl = (tot + {lit(1 << (d - 1))}) >> {d};")
             else:
                 o.append("            dl = tot;")
             lo, hi = ranges[rule.target]
             tv = rule.target
             inc = "clips[a]++; " if count else ""
             o.append(f"            i64 nv = {tv} + dl;")
-            o.append(f"            if (nv < {_int(lo)}) {{ nv = {_int(lo)}; {inc}{flag} = 1; }}"
-                     f" else if (nv > {_int(hi)}) {{ nv = {_int(hi)}; {inc}{flag} = 1; }}")
+            o.append(f"            if (nv < {lit(lo)}) {{ nv = {lit(lo)}; {inc}{flag} = 1; }}"
+                     f" else if (nv > {lit(hi)}) {{ nv = {lit(hi)}; {inc}{flag} = 1; }}")
             o.append(f"            if (nv != {tv}) {flag} = 1; {tv} = nv; }}")
 
     if stoch:
@@ -754,3 +754,7 @@ int ucc_run(void **P, const i64 *io, i64 *faults) {
 }
 int ucc_abi(void) { return 1; }
 """
+
+
+def clip_expr(v: str, lo: int, hi: int) -> str:
+    return f"{v} < {lit(lo)} ? {lit(lo)} : {v} > {lit(hi)} ? {lit(hi)} : {v}"

@@ -1,4 +1,4 @@
-"""Learning in the ``lanes`` engine's C++ (see ucc.backend.cgen_lanes and
+"""Learning in the ``lanes`` engine's C++ (see vm.codegen.lanes and
 cgen_lanes_step): one stage per plastic connection that evaluates, exactly as the
 reference, only the synapses that can change this step (rows whose traces changed,
 columns whose x0 changed, synapses the last evaluation changed), with the row path for
@@ -7,12 +7,12 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from .cgen import _int, rule_inputs, rule_total
-from .cgen_lanes import ConnPlan
-from .lanes_width import rule_fits32
+from .cgen import lit, rule_inputs, rule_total
+from .plan import ConnPlan
+from .width import rule_fits32
 
 
-def _learn(cp: ConnPlan, prof) -> list[str]:
+def learn_stage(cp: ConnPlan, prof) -> list[str]:
     cn, c = cp.cn, cp.c
     lr = cn.learning
     pre, post = cp.pre, cp.post
@@ -32,7 +32,7 @@ def _learn(cp: ConnPlan, prof) -> list[str]:
         o.append(f"      const lane_t *YV{y} = L + {post.tr[y - 1]};")
     upat = "0LL"
     for u in us:
-        o.append(f"      const int u{u}s = (step & {_int((1 << u) - 1)}) == 0;")
+        o.append(f"      const int u{u}s = (step & {lit((1 << u) - 1)}) == 0;")
         upat += f" | ((i64)u{u}s << {us.index(u)})"
     o.append(f"      const i64 upat = {upat};")
     # Exact skipping: a list holds the synapses the last evaluation changed (dirty).
@@ -213,10 +213,10 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
         rest = SimpleNamespace(terms=[t for t in rule.terms if rule.target not in t.vars
                                       and "x0" not in t.vars], denominator_bits=d)   # x0 = 0
         tot = rule_total(rest, binary=_binary(lr, prof))
-        val = f"(({tot}) + {_int(1 << (d - 1))}) >> {d}" if d else f"({tot})"
+        val = f"(({tot}) + {lit(1 << (d - 1))}) >> {d}" if d else f"({tot})"
         lo, hi = ranges[rule.target]
-        o.append(f"          {{ const V nv = ZV + {val}; const V c1 = nv < {_int(lo)}, "
-                 f"c2 = nv > {_int(hi)}; fv{c}[{k}][j] = c1 ? {_int(lo)} : c2 ? {_int(hi)} "
+        o.append(f"          {{ const V nv = ZV + {val}; const V c1 = nv < {lit(lo)}, "
+                 f"c2 = nv > {lit(hi)}; fv{c}[{k}][j] = c1 ? {lit(lo)} : c2 ? {lit(hi)} "
                  f": nv; fc{c}[{k}][j] = c1 | c2; }}")
     # fa: whether a lane of the row clips (then every synapse of it counts a clip and
     # stays marked); mostly 0, so a synapse of the row path costs one store
@@ -235,8 +235,8 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
             if _rule_kind(rule, True) == "clip":
                 lo, hi = ranges[rule.target]
                 body.append(f"  {{ lane_t *px = L + {off[rule.target]} + s * LB; V nv = LD(px); "
-                            f"const V c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
-                            f"ST(px, c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv); "
+                            f"const V c1 = nv < {lit(lo)}, c2 = nv > {lit(hi)}; "
+                            f"ST(px, c1 ? {lit(lo)} : c2 ? {lit(hi)} : nv); "
                             f"CL{c} -= c1 | c2; }} \\")
     body.append("  } while (0)")
     return o + body
@@ -272,8 +272,8 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
             d = rule.denominator_bits
             lo, hi = ranges[rule.target]
             tv = rule.target
-            clip = (f"const {T} c1 = nv < {_int(lo)}, c2 = nv > {_int(hi)}; "
-                    f"nv = c1 ? {_int(lo)} : c2 ? {_int(hi)} : nv; "
+            clip = (f"const {T} c1 = nv < {lit(lo)}, c2 = nv > {lit(hi)}; "
+                    f"nv = c1 ? {lit(lo)} : c2 ? {lit(hi)} : nv; "
                     f"{ch} |= (c1 | c2) | (nv != {tv}); "
                     + (f"CL{c} -= {nar('c1 | c2')}; " if count else "") + f"{tv} = nv;")
             if zero_x and all("x0" in term.vars for term in rule.terms):
@@ -286,7 +286,7 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
                            f"(u64)step, (u64)j, (u64)i, {d}); \\")
                 dl = f"(tot + rb{ri}) >> {d}"
             elif d:
-                dl = f"(tot + {_int(1 << (d - 1))}) >> {d}"
+                dl = f"(tot + {lit(1 << (d - 1))}) >> {d}"
             else:
                 dl = "tot"
             syn.append(f"    {{ const {T} tot = {Z} + ({tot}); {T} nv = {tv} + ({dl}); {clip} }} \\")

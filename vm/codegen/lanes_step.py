@@ -1,4 +1,4 @@
-"""The step of the ``lanes`` engine's C++ (see ucc.backend.cgen_lanes): moving a block's
+"""The step of the ``lanes`` engine's C++ (see vm.codegen.lanes): moving a block's
 state in and out, spike delivery, accumulator bounds (learning: ucc.backend.
 cgen_lanes_learn), and the block function
 that runs the stages of every step in the reference's order (begin, injections,
@@ -7,13 +7,14 @@ the compiler's time stays linear in the size of the network; the small ones (beg
 deliver) are inlined into the step loop while the network is small (SMALL_STAGE)."""
 from __future__ import annotations
 
-from .cgen import I64_MAX, I64_MIN, CodegenError, _carray, _csr, _int, injection_neurons
-from .cgen_lanes import Buf, ConnPlan, PopPlan, _clip
-from .cgen_lanes_learn import _learn
-from .lanes_width import PENDING_BOUND
+from .cgen import (I64_MAX, I64_MIN, CodegenError, carray, clip_expr, csr, injection_neurons,
+                   lit)
+from .plan import Buf, ConnPlan, PopPlan
+from .lanes_learn import learn_stage
+from .width import PENDING_BOUND
 
 # ucc_run's result bits beside 1 (a fault), and the fault kind of a refused agent (the
-# generated code #defines them from here; vm.lanes reads them from here)
+# generated code #defines them from here; vm.engines.lanes reads them from here)
 NO_MEMORY = 2              # a block's buffer could not be allocated
 REFUSED = 4                # int32 lanes: some blocks hold a value outside their ranges
 OUT_OF_RANGE = 8           # int32 lanes: a weight outside their ranges (nothing ran)
@@ -93,7 +94,7 @@ def _uniform_checks(pplans, cplans, S) -> tuple[list[str], list[str]]:
     return calls, agents
 
 
-def _transfer(pplans, cplans, S, prof) -> list[str]:
+def emit_transfer(pplans, cplans, S, prof) -> list[str]:
     """The transfer table, one function that gathers (or scatters) a block with it, and
     ranges_call and ranges_block: whether every value lies in the range its narrow lanes
     assume."""
@@ -101,7 +102,7 @@ def _transfer(pplans, cplans, S, prof) -> list[str]:
     calls, agents = _uniform_checks(pplans, cplans, S)
     plastic = [cp for cp in cplans if cp.plastic]
     o = ["static const int64_t XFER[][11] = {"
-         + ", ".join("{" + ", ".join(_int(v) for v in r) + "}" for r in rows) + "};",
+         + ", ".join("{" + ", ".join(lit(v) for v in r) + "}" for r in rows) + "};",
          "static const int32_t *SFLAT(int c) {", "  switch (c) {"]
     o += [f"    case {cp.c}: return c{cp.c}_sflat;" for cp in plastic]
     o += ["    default: return 0;", "  }", "}",
@@ -222,11 +223,11 @@ def _bound_acc(pp: PopPlan, prof) -> list[str]:
         wide = pp.accw[q]
         T, t, ld, st = ("VW", "i64", "LDW", "STW") if wide else ("V", "lane_t", "LD", "ST")
         if prof.accumulator == "saturate":     # (CLIPW: min/max; GCC splits ?: badly)
-            b = (f"const VW r = CLIPW(v, {_int(plo)}, {_int(phi)});" if wide
-                 else f"const V r = {_clip('v', plo, phi)};")
+            b = (f"const VW r = CLIPW(v, {lit(plo)}, {lit(phi)});" if wide
+                 else f"const V r = {clip_expr('v', plo, phi)};")
         else:
-            b = (f"const {T} r = ((v - ({_int(plo)})) & {_int((1 << prof.payload_bits) - 1)})"
-                 f" + ({_int(plo)});")
+            b = (f"const {T} r = ((v - ({lit(plo)})) & {lit((1 << prof.payload_bits) - 1)})"
+                 f" + ({lit(plo)});")
         # clip events counted in cl (narrow lanes: this step's, added to the counter)
         cl0 = f"LDW(L + {pp.accc[q]})" if wide else "ZV"
         end = (f"STW(L + {pp.accc[q]}, cl); }}" if wide else
@@ -241,25 +242,25 @@ def _bound_acc(pp: PopPlan, prof) -> list[str]:
     return o
 
 
-def _tables(cp: ConnPlan) -> list[str]:
+def emit_tables(cp: ConnPlan) -> list[str]:
     c = cp.c
-    ptr, post, flat = _csr(cp.cn.mask, "pre")
-    o = [_carray("int32_t", f"c{c}_ptr", ptr), _carray("int32_t", f"c{c}_post", post),
-         _carray("int32_t", f"c{c}_flat", flat),
-         _carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1) if ptr[i + 1] > ptr[i]])]
+    ptr, post, flat = csr(cp.cn.mask, "pre")
+    o = [carray("int32_t", f"c{c}_ptr", ptr), carray("int32_t", f"c{c}_post", post),
+         carray("int32_t", f"c{c}_flat", flat),
+         carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1) if ptr[i + 1] > ptr[i]])]
     if cp.plastic:
         Pn = cp.Pn
-        o.append(_carray("int32_t", f"c{c}_ls", [cp.sidx[(f // Pn, f % Pn)] for f in flat]))
-        o.append(_carray("int32_t", f"c{c}_sj", [j for j, _ in cp.syn]))
-        o.append(_carray("int32_t", f"c{c}_si", [i for _, i in cp.syn]))
-        o.append(_carray("int32_t", f"c{c}_sflat", [j * Pn + i for j, i in cp.syn]))
+        o.append(carray("int32_t", f"c{c}_ls", [cp.sidx[(f // Pn, f % Pn)] for f in flat]))
+        o.append(carray("int32_t", f"c{c}_sj", [j for j, _ in cp.syn]))
+        o.append(carray("int32_t", f"c{c}_si", [i for _, i in cp.syn]))
+        o.append(carray("int32_t", f"c{c}_sflat", [j * Pn + i for j, i in cp.syn]))
         # row pointers into the (row-major) synapse list, and (post, pre) -> synapse or -1
-        o.append(_carray("int32_t", f"c{c}_rp", [sum(1 for jj, _ in cp.syn if jj < j)
+        o.append(carray("int32_t", f"c{c}_rp", [sum(1 for jj, _ in cp.syn if jj < j)
                                                    for j in range(cp.Q + 1)]))
-        o.append(_carray("int32_t", f"c{c}_sx", [cp.sidx.get((j, i), -1) for j in range(cp.Q)
+        o.append(carray("int32_t", f"c{c}_sx", [cp.sidx.get((j, i), -1) for j in range(cp.Q)
                                                    for i in range(Pn)]))
     if cp.post.accu[int(cp.cn.post_port)]:      # into a uniform port: row 0, per pre
-        o.append(_carray("int32_t", f"c{c}_u0", [i if cp.cn.mask[0, i] else -1
+        o.append(carray("int32_t", f"c{c}_u0", [i if cp.cn.mask[0, i] else -1
                                                   for i in range(cp.Pn)]))
     return o
 
@@ -343,9 +344,9 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         ns = injection_neurons(inj, pp.N, pp.pin)
         if pp.accu[port]:                # every neuron (else the port is not uniform)
             ns = ns[:1]
-        o.append(f"  if (step == {_int(inj.step)}) {{ "
+        o.append(f"  if (step == {lit(inj.step)}) {{ "
                  + "".join(f"for (int l = 0; l < nv; l++) {_acc_elem(pp, port, str(n))} += "
-                           f"{_int(inj.value)}; " for n in ns)
+                           f"{lit(inj.value)}; " for n in ns)
                  + f"tch[{pp.k}] = 1; }}")
     o.append("}")
     for cp in cplans:
@@ -354,13 +355,13 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         o.append("}")
         if cp.plastic:
             o.append(f"STAGE learn{cp.c}(blk_t *b) {{ BLK")
-            o.extend(_learn(cp, prof))
+            o.extend(learn_stage(cp, prof))
             o.append("}")
     return o
 
 
 RECORD = r"""
-/* probes recorded in C (vm.lanes.LanesEngine.run_probed): per probe a row (kind, off,
+/* probes recorded in C (vm.engines.lanes.LanesEngine.run_probed): per probe a row (kind, off,
    off1, sent0, sent1, N) and an int32 output (steps, agents, N); kind 0 reads the lane
    array at off, kind 2 the int64 lane array at off, kind 3 a uniform accumulator (one
    value for all neurons), kind 1 an output port: the payload where it was sent this
@@ -399,7 +400,7 @@ def probe_rows(pplans) -> dict:
     return rows
 
 
-def _block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
+def emit_block(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
     o = _block_struct(pplans, cplans) + RECORD.split("\n")
     o += _stages(net, pplans, cplans, pindex, prof, S, buf)
     o += ["static int block(void **P, i64 A, i64 a0, i64 nv, i64 step0, i64 nsteps, int par, "

@@ -1,4 +1,4 @@
-"""The compiled engine: the network translated to C (ucc.backend.cgen), built with the
+"""The compiled engine: the network translated to C (vm.codegen.cgen), built with the
 system C compiler, run through ctypes on the State's own numpy arrays.
 
 State stays the single source of truth: the C code reads and writes ``regs``, ``acc``,
@@ -30,11 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ucc.backend import cgen
+from ..codegen import cgen
 from ucc.boot import cache_root
 
-from .faults import fault_from
-from .state import State
+from ..faults import fault_from
+from ..state import State
 
 I64 = np.int64
 # -O2 by default.  -O3 -march=native (UCC_COPT="-O3 -march=native") ran qlearn.yaml ~15%
@@ -127,7 +127,7 @@ def _threads() -> int:
 
 class CompiledEngine:
     name = "compiled"
-    codegen = staticmethod(cgen.generate)      # the C generator (vm.lanes overrides it)
+    codegen = staticmethod(cgen.generate)      # the C generator (vm.engines.lanes overrides it)
     flags: list[str] | None = None             # None: FLAGS
 
     def __init__(self, state: State, strict: bool = False, trace=None, skip_idle: bool = True):
@@ -160,7 +160,7 @@ class CompiledEngine:
                               "T": cs.T if cs.T is not None else np.zeros(1, I64)})
         self.seeds = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds], dtype=np.uint64)
         self.hp = np.zeros(max(len(self.pops), 1), np.uint8)
-        self.io = np.zeros(9, I64)              # (io[8]: vm.lanes, refused blocks only)
+        self.io = np.zeros(9, I64)              # (io[8]: vm.engines.lanes, refused blocks only)
         self.faults = np.zeros((A, 5), I64)
         # Python's ps.out is buffer 0 at start; parity 1 means ps.out is buffer 1
         self.buf = [(ps.out, ps.dout, ps.sent, ps.dsent) for ps in self.pops]
