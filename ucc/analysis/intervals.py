@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..isa.kernels import Scalar
+from ..isa.kernels import IVal, Magnitude, Scalar
 from ..isa.table import ALU, BRANCH, READ
 from .unit import Op, Unit
 
@@ -97,7 +97,18 @@ def exact_interval(op: Op, a: Interval, b: Interval, m: Scalar, width: int) -> I
         if a[0] >= 0:
             return a[0] >> s[1], a[1] >> s[0]
         return 0, m.mask >> s[0]
-    return m.lo, m.hi   # unknown: anything
+    return _by_kernel(op, a, b, m)
+
+
+def _by_kernel(op: Op, a: Interval, b: Interval, m: Scalar) -> Interval:
+    """The result interval of any other instruction's semantics function, by the
+    interval kernel; anything where the kernel cannot bound it."""
+    k = Magnitude(m.bits, m.imm_bits)
+    try:
+        r = op.ins.sem(k, IVal(k, *a), IVal(k, *b), op.imm)
+    except (TypeError, ValueError):
+        return m.lo, m.hi
+    return (r.lo, r.hi) if isinstance(r, IVal) else (int(r), int(r))
 
 
 def _refine(mn: str, x: Interval, y: Interval, taken: bool):
@@ -144,6 +155,8 @@ _CMP = {"slt": "blt", "slti": "blt", "seq": "beq", "sne": "bne"}
 
 
 def _branch_edges(op: Op, s: AState, n: int):
+    if op.ins.mnemonic not in _BR:             # a branch refined by nothing
+        return [(op.addr + 1, s), (op.get("target"), s)]
     mn, two = _BR[op.ins.mnemonic]
     ra = op.get("ra")
     rb = op.get("rb") if two else None

@@ -32,8 +32,9 @@ give 0, ``sra`` gives 0 or -1.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Iterator
 
 # Instruction classes: what an engine does with the semantics function's result.
 ALU = "alu"        # rd <- bound(sem(m, a, b, i))
@@ -308,3 +309,24 @@ BY_NAME: dict[str, Instr] = {ins.mnemonic: ins for ins in INSTRUCTIONS}
 BY_OPCODE: dict[int, Instr] = {ins.opcode: ins for ins in INSTRUCTIONS}
 MNEMONICS: tuple[str, ...] = tuple(ins.mnemonic for ins in INSTRUCTIONS)
 GROUPS: tuple[str, ...] = (G_ARITH, G_MUL, G_LOGIC, G_SHIFT, G_CMP, G_MOVE, G_PORT, G_CTRL)
+
+
+@contextmanager
+def extended(*added: Instr) -> Iterator[None]:
+    """The table with the instructions ``added`` for the duration of a ``with`` block:
+    the assembler, the decoder and every VM engine then know them from their entries
+    alone (the tests add a made-up instruction this way).  The parser's keyword list
+    (:data:`MNEMONICS`) is not extended: programs using them are assembled directly."""
+    for ins in added:
+        if ins.mnemonic in BY_NAME or ins.opcode in BY_OPCODE:
+            raise ValueError(f"'{ins.mnemonic}' ({ins.opcode:#x}) is already in the table")
+    for ins in added:
+        INSTRUCTIONS.append(ins)
+        BY_NAME[ins.mnemonic] = ins
+        BY_OPCODE[ins.opcode] = ins
+    try:
+        yield
+    finally:
+        for ins in added:
+            INSTRUCTIONS.remove(ins)
+            del BY_NAME[ins.mnemonic], BY_OPCODE[ins.opcode]

@@ -7,11 +7,11 @@ instruction becomes a few lines of straight-line C on ``int64_t`` locals, branch
 (forward only) become ``goto`` labels.  Spike delivery uses sparse synapse lists per
 connection, learning evaluates the rule's integer sum of products once per synapse.
 
-The C for an instruction comes from ONE table, :data:`TEMPLATES`, keyed by mnemonic (a
-test checks that every mnemonic of ``ucc.isa.table.INSTRUCTIONS`` has an entry).  ALU
-templates give the *exact* result (as the table's semantics function does); the
-instruction's policy (wrap / sat / mod / exact) then bounds it exactly as
-``ucc.isa.kernels.Scalar.bound`` does.
+The C of an instruction is its ISA table semantics function run by the C-expression
+kernel (:class:`ucc.isa.kernels.C`, :func:`instruction_c`): for an ALU instruction the
+C of its *exact* result, bounded by the C of its policy (``C.bound``, the C of
+``Scalar.bound``); for a branch its condition.  There is no second table: an
+instruction added to the ISA table runs here as it is.
 
 Nothing the user wrote is pasted into the C source: identifiers are made from indices
 (``p3``, ``c7``, ``L12``), and the only values written are Python ints checked by
@@ -26,12 +26,14 @@ bounded once per accumulator), every population's program in network order, lear
 """
 from __future__ import annotations
 
-import numbers
+import re
 from dataclasses import dataclass, field
 
-from ucc.isa.table import ALU, BRANCH, END, INSTRUCTIONS, JUMP, NOP, READ, SEND, TRACE
+from ucc.isa.kernels import C, CExprError, CVal, c_int
+from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
-I64_MIN, I64_MAX = -(1 << 63), (1 << 63) - 1
+from .. import semantics as sem
+from .cblock import CBit, CBlock
 
 
 class CodegenError(Exception):
@@ -40,116 +42,41 @@ class CodegenError(Exception):
 
 def lit(v) -> str:
     """An integer literal for C; refuses anything that is not an int in int64 range."""
-    if isinstance(v, bool) or not isinstance(v, numbers.Integral):
-        raise CodegenError(f"not an integer: {v!r}")
-    v = int(v)                 # numpy integers
-    if not I64_MIN <= v <= I64_MAX:
-        raise CodegenError(f"integer {v} does not fit int64")
-    if v == I64_MIN:
-        return "(-9223372036854775807LL - 1)"
-    return f"{v}LL" if v >= 0 else f"({v}LL)"
+    try:
+        return c_int(v)
+    except CExprError as e:
+        raise CodegenError(str(e)) from None
 
 
-# --------------------------------------------------------------------------- templates
-# ALU: fn(a, b, i, K) -> C expression of the exact result; a, b are C expressions (the
-# source registers), i the immediate (a Python int), K the profile constants.
-# BRANCH: fn(a, b, i, K) -> C condition.  Other classes: the class's fixed C (see
-# _emit_op); their entry only records that the mnemonic is known.
-def _shl(x, s):
-    return f"SHL({x}, {s})"
+# --------------------------------------------------------------------------- instructions
+def kernel(prof) -> C:
+    """The C-expression kernel of the profile's state width."""
+    return C(prof.state_bits, prof.imm_bits)
 
 
-def _sext(a, b, i, K):
-    if i == 0:
-        return "0LL"
-    return f"((({a}) & {lit((1 << i) - 1)}) ^ {lit(1 << (i - 1))}) - {lit(1 << (i - 1))}"
+def instruction_c(op, m: C, a: str, b: str) -> str:
+    """The C of a decoded ALU instruction's exact result (or a branch's condition) with
+    source registers ``a`` and ``b``: its ISA table semantics function run by ``m``."""
+    if op.ins.sem is None or op.ins.klass not in (ALU, BRANCH):
+        raise CodegenError(f"'{op.ins.mnemonic}' has no semantics function")
+    try:
+        return m.expr(op.ins.sem(m, CVal(a), CVal(b), int(op.imm)))
+    except (CExprError, TypeError) as e:
+        raise CodegenError(f"word {int(op.addr)}: '{op.ins.mnemonic}' has no C: {e}") from None
 
 
-TEMPLATES: dict[str, tuple[str, object]] = {
-    # arithmetic
-    "add":    (ALU, lambda a, b, i, K: f"{a} + {b}"),
-    "sub":    (ALU, lambda a, b, i, K: f"{a} - {b}"),
-    "adds":   (ALU, lambda a, b, i, K: f"{a} + {b}"),
-    "subs":   (ALU, lambda a, b, i, K: f"{a} - {b}"),
-    "addm":   (ALU, lambda a, b, i, K: f"{a} + {b}"),
-    "addi":   (ALU, lambda a, b, i, K: f"{a} + {lit(i)}"),
-    "addsi":  (ALU, lambda a, b, i, K: f"{a} + {lit(i)}"),
-    "neg":    (ALU, lambda a, b, i, K: f"-{a}"),
-    "abs":    (ALU, lambda a, b, i, K: f"({a} < 0 ? -{a} : {a})"),
-    # multiply (operands are at most 32 bits: the exact product fits int64)
-    "mul":    (ALU, lambda a, b, i, K: f"{a} * {b}"),
-    "mulm":   (ALU, lambda a, b, i, K: f"{a} * {b}"),
-    "mulsh":  (ALU, lambda a, b, i, K: f"({a} * {b}) >> {i}"),
-    "mulshr": (ALU, lambda a, b, i, K: f"({a} * {b} + {lit((1 << i) >> 1)}) >> {i}"),
-    # bitwise
-    "and":    (ALU, lambda a, b, i, K: f"{a} & {b}"),
-    "or":     (ALU, lambda a, b, i, K: f"{a} | {b}"),
-    "xor":    (ALU, lambda a, b, i, K: f"{a} ^ {b}"),
-    "not":    (ALU, lambda a, b, i, K: f"~{a}"),
-    "andi":   (ALU, lambda a, b, i, K: f"{a} & {lit(i)}"),
-    "ori":    (ALU, lambda a, b, i, K: f"{a} | {lit(i)}"),
-    "xori":   (ALU, lambda a, b, i, K: f"{a} ^ {lit(i)}"),
-    "zext":   (ALU, lambda a, b, i, K: f"{a} & {lit((1 << i) - 1)}"),
-    "sext":   (ALU, _sext),
-    # shifts (register amounts use the low 5 bits of rb, as the table says)
-    "sll":    (ALU, lambda a, b, i, K: _shl(a, f"({b} & 31)")),
-    "srl":    (ALU, lambda a, b, i, K: f"({a} & {lit(K.mask)}) >> ({b} & 31)"),
-    "sra":    (ALU, lambda a, b, i, K: f"{a} >> ({b} & 31)"),
-    "srar":   (ALU, lambda a, b, i, K: f"({a} + ((1LL << ({b} & 31)) >> 1)) >> ({b} & 31)"),
-    "slli":   (ALU, lambda a, b, i, K: _shl(a, str(i))),
-    "srli":   (ALU, lambda a, b, i, K: f"({a} & {lit(K.mask)}) >> {i}"),
-    "srai":   (ALU, lambda a, b, i, K: f"{a} >> {i}"),
-    "srari":  (ALU, lambda a, b, i, K: f"({a} + {lit((1 << i) >> 1)}) >> {i}"),
-    # compare / select
-    "slt":    (ALU, lambda a, b, i, K: f"BOOL({a} < {b})"),
-    "sle":    (ALU, lambda a, b, i, K: f"BOOL({a} <= {b})"),
-    "seq":    (ALU, lambda a, b, i, K: f"BOOL({a} == {b})"),
-    "sne":    (ALU, lambda a, b, i, K: f"BOOL({a} != {b})"),
-    "slti":   (ALU, lambda a, b, i, K: f"BOOL({a} < {lit(i)})"),
-    "min":    (ALU, lambda a, b, i, K: f"({a} <= {b} ? {a} : {b})"),
-    "max":    (ALU, lambda a, b, i, K: f"({a} >= {b} ? {a} : {b})"),
-    # moves and constants
-    "mov":    (ALU, lambda a, b, i, K: f"{a}"),
-    "ldi":    (ALU, lambda a, b, i, K: lit(i)),
-    "lui":    (ALU, lambda a, b, i, K: lit(i << K.imm_bits)),
-    # ports and traces (fixed C per class, see _emit_op)
-    "rdin":   (READ, None),
-    "send":   (SEND, None),
-    "trace":  (TRACE, None),
-    # control
-    "beq":    (BRANCH, lambda a, b, i, K: f"{a} == {b}"),
-    "bne":    (BRANCH, lambda a, b, i, K: f"{a} != {b}"),
-    "blt":    (BRANCH, lambda a, b, i, K: f"{a} < {b}"),
-    "bge":    (BRANCH, lambda a, b, i, K: f"{a} >= {b}"),
-    "bz":     (BRANCH, lambda a, b, i, K: f"{a} == 0"),
-    "bnz":    (BRANCH, lambda a, b, i, K: f"{a} != 0"),
-    "bltz":   (BRANCH, lambda a, b, i, K: f"{a} < 0"),
-    "bgez":   (BRANCH, lambda a, b, i, K: f"{a} >= 0"),
-    "jmp":    (JUMP, None),
-    "nop":    (NOP, None),
-    "end":    (END, None),
-}
-
-
-def missing_templates() -> list[str]:
-    """Mnemonics of the ISA table without a C template (or with the wrong class)."""
-    return [ins.mnemonic for ins in INSTRUCTIONS
-            if ins.mnemonic not in TEMPLATES or TEMPLATES[ins.mnemonic][0] != ins.klass]
-
-
-@dataclass
-class K:
-    """Profile constants the templates need."""
-    bits: int
-    imm_bits: int
-    mask: int = field(init=False)
-    lo: int = field(init=False)
-    hi: int = field(init=False)
-
-    def __post_init__(self):
-        self.mask = (1 << self.bits) - 1
-        self.lo = -(1 << (self.bits - 1))
-        self.hi = (1 << (self.bits - 1)) - 1
+def instruction_signature(progs, m: C) -> list[tuple]:
+    """What the generated C of these programs' instructions depends on beyond their
+    words: each instruction's table entry and, per immediate used, its C (a cache key
+    of generated source holds it, so a changed ISA table entry changes the key)."""
+    out = set()
+    for prog in progs:
+        for op in prog.ops:
+            ins = op.ins
+            c = instruction_c(op, m, "a", "b") if ins.klass in (ALU, BRANCH) else ""
+            out.add((ins.mnemonic, ins.opcode, ins.operands, ins.klass, ins.cycles,
+                     ins.policy, int(op.imm), c))
+    return sorted(out)
 
 
 # --------------------------------------------------------------------------- layout
@@ -165,25 +92,7 @@ class Layout:
 
 POP_FIELDS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
               "acc_clips", "trace_clips", "idle", "dirty", "sdirty")
-CONN_FIELDS = ("W", "T", "clips", "mvalid", "mu", "mx", "my")
-
-
-def bound_policy(policy: str, K: K) -> tuple[str, bool]:
-    """C statement computing r from v under policy; whether an event is possible."""
-    if policy == "exact":
-        return "r = v;", False
-    if policy == "sat":
-        return f"r = v < {lit(K.lo)} ? {lit(K.lo)} : v > {lit(K.hi)} ? {lit(K.hi)} : v;", True
-    wrap = f"r = ((v + {lit(1 << (K.bits - 1))}) & {lit(K.mask)}) - {lit(1 << (K.bits - 1))};"
-    return wrap, policy == "wrap"
-
-
-def template(op) -> tuple[str, object]:
-    """(class, C template) of a decoded instruction; both C engines take it from here."""
-    kind, tpl = TEMPLATES.get(op.ins.mnemonic, (None, None))
-    if kind is None or kind != op.klass:
-        raise CodegenError(f"no C template for '{op.ins.mnemonic}'")
-    return kind, tpl
+CONN_FIELDS = ("W", "T", "clips")
 
 
 def trace_index(op, traces: int) -> int:
@@ -207,21 +116,21 @@ def injection_neurons(inj, size: int, ports: int) -> list[int]:
     return ns
 
 
-def _emit_op(op, k: int, nops: int, prof, Kc: K, track: bool, out: list[str]) -> None:
+def _emit_op(op, k: int, nops: int, prof, m: C, track: bool, out: list[str]) -> None:
     nregs = prof.registers
     for f in ("rd", "ra", "rb"):
         if not 0 <= getattr(op, f) < nregs:
             raise CodegenError(f"word {op.addr}: register {getattr(op, f)} out of range")
-    kind, tpl = template(op)
-    a, b, i = f"r{op.ra}", f"r{op.rb}", int(op.imm)
+    kind = op.klass
+    a, b = f"r{op.ra}", f"r{op.rb}"
     addr = int(op.addr)
     out.append(f"L{addr}:")
     if track:
         out.append(f"  cyc += {int(op.cycles)}; if (cyc > {lit(prof.cycle_budget)}) "
                    f"FAULT(2, {addr});")
     if kind == ALU:
-        bound, event = bound_policy(op.ins.policy, Kc)
-        s = f"  {{ i64 v = {tpl(a, b, i, Kc)}, r; {bound}"
+        bound, event = m.bound("v", op.ins.policy)
+        s = f"  {{ i64 v = {instruction_c(op, m, a, b)}, r; {bound}"
         if event:
             s += (f" if (r != v) {{ ovf[{int(op.rd)} * A + a]++; chg = 1; "
                   f"if (strict) FAULT(1, {addr}); }}")
@@ -229,23 +138,25 @@ def _emit_op(op, k: int, nops: int, prof, Kc: K, track: bool, out: list[str]) ->
         out.append(s)
     elif kind == BRANCH:
         t = int(op.target)
-        out.append(f"  if ({tpl(a, b, i, Kc)}) goto L{t if t < nops else 'end'};")
+        out.append(f"  if ({instruction_c(op, m, a, b)}) goto L{t if t < nops else 'end'};")
     elif kind == JUMP:
         t = int(op.target)
         out.append(f"  goto L{t if t < nops else 'end'};")
     elif kind == READ:
         out.append(f"  r{op.rd} = acc[{int(op.port)} * AN + lane];")
     elif kind == SEND:
-        plo, phi = prof.payload_range
-        out.append(f"  {{ i64 v = {a}; v = v < {lit(plo)} ? {lit(plo)} : v > {lit(phi)} ? "
-                   f"{lit(phi)} : v; out[{int(op.port)} * AN + lane] = v; "
+        blk = CBlock()
+        w = blk.num(sem.send_payload(blk, CVal(a), prof))
+        out.append(f"  {{ {' '.join(blk.lines)} out[{int(op.port)} * AN + lane] = {w}; "
                    f"sent[{int(op.port)} * AN + lane] = 1; snd = 1; }}")
     elif kind == TRACE:
         idx = trace_index(op, max(prof.traces, 1))
-        lo, hi = prof.trace_range
-        out.append(f"  {{ i64 v = {a}; v = v < {lit(lo)} ? {lit(lo)} : v > {lit(hi)} ? "
-                   f"{lit(hi)} : v; if (v != {a}) {{ trc[{idx} * A + a]++; chg = 1; }} "
-                   f"if (tr[{idx} * AN + lane] != v) {{ tr[{idx} * AN + lane] = v; chg = 1; }} }}")
+        blk = CBlock()
+        v, clipped = sem.trace_value(blk, CVal(a), prof)
+        v = blk.num(v)
+        out.append(f"  {{ {' '.join(blk.lines)} if ({blk.flag(clipped)}) {{ trc[{idx} * A + a]++; "
+                   f"chg = 1; }} if (tr[{idx} * AN + lane] != {v}) {{ tr[{idx} * AN + lane] = "
+                   f"{v}; chg = 1; }} }}")
     elif kind == END:
         out.append("  goto Lend;")
     elif kind == NOP:
@@ -284,7 +195,7 @@ def written_before_read(ops) -> set[int]:
     return written - read_first
 
 
-def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
+def _pop_function(k: int, ps, prof, m: C, S: dict, out: list[str]) -> None:
     prog = ps.prog
     N = int(ps.pop.size)
     ops = prog.ops
@@ -322,7 +233,7 @@ def _pop_function(k: int, ps, prof, Kc: K, S: dict, out: list[str]) -> None:
         out.append(f"    i64 r{r} = regs[{r} * AN + lane];")
     body: list[str] = []
     for op in ops:
-        _emit_op(op, k, len(ops), prof, Kc, track, body)
+        _emit_op(op, k, len(ops), prof, m, track, body)
     out.extend("    " + line for line in body)
     out.append("    Lend:")
     for r in written:
@@ -405,7 +316,7 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
         raise CodegenError("state and payload widths above 32 bits are not supported")
     if prof.shift_bits > 5:
         raise CodegenError("shift immediates above 31 are not supported")
-    Kc = K(prof.state_bits, prof.imm_bits)
+    m = kernel(prof)
     L = Layout()
     S: dict = {}
     for k, ps in enumerate(pops):
@@ -420,7 +331,7 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     for k, ps in enumerate(pops):
         out.append(f"#undef KPOP\n#define KPOP {k}")
         out.append(_fault_macro())
-        _pop_function(k, ps, prof, Kc, S, out)
+        _pop_function(k, ps, prof, m, S, out)
         out.append("#undef FAULT")
     out.append(_agent_function(net, pops, conns, pindex, prof, S))
     out.append(RUNNER)
@@ -467,11 +378,6 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                         si.append(i)
             o.append(carray("int32_t", f"c{c}_sj", sj))
             o.append(carray("int32_t", f"c{c}_si", si))
-            rp = [0]
-            for j in range(Q):
-                rp.append(rp[-1] + int(cs.conn.mask[j].sum()))
-            o.append(carray("int32_t", f"c{c}_rp", rp))
-            o.append(carray("uint8_t", f"c{c}_m", [int(x) for x in cs.conn.mask.ravel()]))
     # injections of the network file, by step
     injs = sorted(net.injects, key=lambda x: x.step)
     o.append("static int agent(void **P, i64 A, i64 a, i64 step0, i64 nsteps, int par, "
@@ -543,26 +449,23 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         npre = int(cn.mask.any(axis=0).sum())
         o.append(f"      for (int i2 = 0; i2 < {npre}; i2++) {{ const int i = c{c}_pre[i2]; "
                  f"if (!ds[i]) continue; i64 pay = dp[i]; if (!pay) continue;")
+        add = C.expr(sem.synapse_input(C(64), CVal(f"W[c{c}_flat[s2]]"), CVal("pay")))
         o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) "
-                 f"acc[c{c}_post[s2]] += W[c{c}_flat[s2]] * pay;")
+                 f"acc[c{c}_post[s2]] += {add};")
         o.append(f"        tch[{k2}] = 1; tq[{base[k2] + int(cn.post_port)}] = 1; }}")
         o.append("    }")
     # bound the sums once per accumulator (a port nothing reached is zero: nothing to do)
-    plo, phi = prof.payload_range
-    sat = prof.accumulator == "saturate"
+    blk = CBlock("i64")
+    r, changed = sem.bound_accumulator(blk, CVal("v"), prof)
+    b = " ".join(blk.lines + [f"c += {blk.flag(changed)}; x[n] = {blk.num(r)};"])
     for k, ps in enumerate(pops):
         p = S[("pop", k)]
         N, pin = int(ps.pop.size), ps.acc.shape[0]
-        if sat:
-            b = f"i64 r = v < {lit(plo)} ? {lit(plo)} : v > {lit(phi)} ? {lit(phi)} : v;"
-        else:
-            b = (f"i64 r = ((v - ({lit(plo)})) & {lit((1 << prof.payload_bits) - 1)}) + "
-                 f"({lit(plo)});")
         o.append(f"    if (tch[{k}]) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
                  f"i64 *cl = (i64 *)P[{p['acc_clips']}]; const i64 AN = A * {N};")
         o.append(f"      for (int q = 0; q < {pin}; q++) {{ if (!tq[{base[k]} + q]) continue; "
                  f"i64 *x = acc + q * AN + a * {N}, c = 0; "
-                 f"for (int n = 0; n < {N}; n++) {{ i64 v = x[n]; {b} c += r != v; x[n] = r; }} "
+                 f"for (int n = 0; n < {N}; n++) {{ i64 v = x[n]; {b} }} "
                  f"cl[q * A + a] += c; }}")
         o.append(f"      ((uint8_t *)P[{p['dirty']}])[a] = 1; }}")
     # run every population
@@ -578,23 +481,20 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
     return "\n".join(o)
 
 
-def rule_total(rule, binary=()) -> str:
-    """C expression of a rule's exact sum of products, scaled by 2^D (D: the rule's
-    denominator bits).  Variable names come from the rule parser's whitelist.  Variables
-    in ``binary`` are known to be 0 or 1 (x0: a spike or none): a product with them
-    becomes a mask (``-x0 & rest``) instead of a multiplication."""
-    d = rule.denominator_bits
-    parts = []
-    for term in rule.terms:
-        coef = term.coef * (1 << d)
-        if coef.denominator != 1:
-            raise CodegenError("rule coefficient is not an integer after scaling")
-        rest = [v for v in term.vars if v not in binary]
-        p = "(" + " * ".join([lit(int(coef))] + rest) + ")"
-        for v in sorted(set(term.vars) & set(binary)):
-            p = f"(-{v} & {p})"
-        parts.append(p)
-    return " + ".join(parts) or "0LL"
+def rule_vars(binary: bool = False, zero=()):
+    """The variable lookup of vm.semantics' learning functions in generated C: every
+    variable is the C local of its name (names come from the rule parser's whitelist),
+    u0 the constant 1 (``step % 1 == 0``), a name in ``zero`` known zero.  ``binary``:
+    x0 and uK are known 0 / 1 (:class:`CBit`), so products with them become masks."""
+    def var(v: str):
+        if not re.fullmatch(r"x0|t|w|y[0-9]+|u[0-9]+", v):
+            raise CodegenError(f"unknown rule variable {v!r}")
+        if v in zero:
+            return None
+        if v == "u0":
+            return 1
+        return CBit(v) if binary and v[0] in "xu" else CVal(v)
+    return var
 
 
 def rule_inputs(lr, prof) -> tuple[set, list[int], list[int]]:
@@ -611,123 +511,43 @@ def rule_inputs(lr, prof) -> tuple[set, list[int], list[int]]:
 
 
 def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
+    """A plastic connection's learning stage: every synapse, every step, the rules of
+    vm.semantics.learn_synapse (tag first, then weight).  It keeps no memo of quiet
+    synapses: a network that learns runs on the lanes engine by default (vm.sim)."""
     cn = cs.conn
     lr = cn.learning
     k1, k2 = pindex[cn.pre], pindex[cn.post]
     p1, p2, pc = S[("pop", k1)], S[("pop", k2)], S[("conn", c)]
     N1, N2 = int(pops[k1].pop.size), int(pops[k2].pop.size)
     Q, Pn = cn.mask.shape
-    T = max(prof.traces, 1)
-    stoch = lr.rounding == "stochastic"
-    names, us, ys = rule_inputs(lr, prof)
+    _, us, ys = rule_inputs(lr, prof)
     o = [f"    {{ /* learning, conn {c} */"]
     o.append(f"      const uint8_t *xv = (const uint8_t *)P[par ? {p1['sent0']} : "
              f"{p1['sent1']}] + {int(cn.pre_port)} * A * {N1} + a * {N1};")
     o.append(f"      i64 *Tg = (i64 *)P[{pc['T']}] + a * {Q * Pn}; "
              f"i64 *Wg = (i64 *)P[{pc['W']}] + a * {Q * Pn};")
-    o.append(f"      const i64 *trs = (const i64 *)P[{p2['traces']}];")
+    o.append(f"      const i64 *trs = (const i64 *)P[{p2['traces']}]; (void)trs;")
     for y in ys:
         o.append(f"      const i64 *yv{y} = trs + {y - 1} * A * {N2} + a * {N2};")
-    o.append("      (void)xv; (void)trs;")
-    upat = "0LL"
     for K in us:
         o.append(f"      const i64 u{K} = (step & {lit((1 << K) - 1)}) == 0;")
-        upat += f" | (u{K} << {us.index(K)})"
-    o.append(f"      const i64 upat = {upat};")
-    o.append(f"      uint8_t *mv = (uint8_t *)P[{pc['mvalid']}]; "
-             f"i64 *mu = (i64 *)P[{pc['mu']}];")
-    o.append(f"      uint8_t *mx = (uint8_t *)P[{pc['mx']}] + a * {N1}; "
-             f"i64 *my = (i64 *)P[{pc['my']}] + a * {T * N2};")
-    o.append("      (void)mx; (void)my;")
-    same = ["mv[a]", "mu[a] == upat"]
-    if "x0" in names:
-        same.append(f"memcmp(mx, xv, {N1}) == 0")
+    o.append(f"      i64 *clips = (i64 *)P[{pc['clips']}];")
+    o.append(f"      for (int s2 = 0; s2 < {int(cn.mask.sum())}; s2++) {{")
+    o.append(f"        const int j = c{c}_sj[s2], i = c{c}_si[s2], f = j * {Pn} + i;")
+    o.append("        i64 t = Tg[f], w = Wg[f], x0 = xv[i]; (void)x0; (void)j;")
     for y in ys:
-        same.append(f"memcmp(my + {(y - 1) * N2}, yv{y}, {N2 * 8}) == 0")
-    o.append(f"      if (!g_skip || !({' && '.join(same)})) {{")
-    o.append("        int changed = 0;")
-    o.append(f"        i64 *clips = (i64 *)P[{pc['clips']}];")
-    # The last evaluation changed nothing (memo valid, same uK pattern, t and w as then):
-    # a synapse whose x0 and traces are also as then would change nothing again, so
-    # only synapses in a column whose x0 changed or a row whose traces changed run.
-    full = "1" if stoch else "!g_skip || !(mv[a] && mu[a] == upat)"
-    o.append(f"        const int full = {full};")
-    o.append(f"        uint8_t cx[{N1}], ry[{N2}];")
-    o.append("        if (!full) {")
-    if "x0" in names:
-        o.append(f"          for (int i = 0; i < {N1}; i++) cx[i] = mx[i] != xv[i];")
-    else:
-        o.append(f"          memset(cx, 0, {N1});")
-    o.append(f"          for (int j = 0; j < {N2}; j++) ry[j] = 0"
-             + "".join(f" || my[{(y - 1) * N2} + j] != yv{y}[j]" for y in ys) + ";")
-    o.append("        }")
-    top = len(o)
-    o.append(f"          const int j__ = (j_), i__ = (i_); const int j = j__, i = i__, "
-             f"f = j * {Pn} + i;")
-    o.append("          i64 t = Tg[f], w = Wg[f], x0 = xv[i]; (void)x0; (void)j;")
-    for y in ys:
-        o.append(f"          const i64 y{y} = yv{y}[j];")
-    ranges = {"t": prof.tag_range, "w": prof.weight_range}
+        o.append(f"        const i64 y{y} = yv{y}[j];")
+    blk = CBlock("i64")
 
-    def apply(flag: str, count: bool) -> None:
-        """The rules once on t and w (tag first); flag = 1 when something changed."""
-        for ri, rule in enumerate(lr.rules):
-            d = rule.denominator_bits
-            tot = rule_total(rule)
-            o.append(f"          {{ i64 tot = {tot}, dl;")
-            if stoch and d:
-                o.append(f"            dl = (tot + synapse_bits(seed, {int(cn.index)}ULL, "
-                         f"{ri}ULL, (u64)step, (u64)j, (u64)i, {d})) >> {d};")
-            elif d:
-                o.append(f"            dl = (tot + {lit(1 << (d - 1))}) >> {d};")
-            else:
-                o.append("            dl = tot;")
-            lo, hi = ranges[rule.target]
-            tv = rule.target
-            inc = "clips[a]++; " if count else ""
-            o.append(f"            i64 nv = {tv} + dl;")
-            o.append(f"            if (nv < {lit(lo)}) {{ nv = {lit(lo)}; {inc}{flag} = 1; }}"
-                     f" else if (nv > {lit(hi)}) {{ nv = {lit(hi)}; {inc}{flag} = 1; }}")
-            o.append(f"            if (nv != {tv}) {flag} = 1; {tv} = nv; }}")
+    def bits(ri: int, d: int) -> CVal:
+        return CVal(f"synapse_bits(seed, {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, "
+                    f"(u64)i, {int(d)})")
 
-    if stoch:
-        apply("changed", True)
-    else:
-        # a synapse that changed is applied once more (in locals): unchanged then, its
-        # next evaluation with the same x0, traces and uK would change nothing either,
-        # so it leaves the memo valid (the step after a trace write needs no sweep)
-        o.append("          int cs_ = 0;")
-        apply("cs_", True)
-        o.append("          if (cs_) { const i64 t_1 = t, w_1 = w; int c2_ = 0; "
-                 "{ i64 t = t_1, w = w_1;")
-        apply("c2_", False)
-        o.append("          } if (c2_) changed = 1; }")
-    o.append("          Tg[f] = t; Wg[f] = w;")
-    body = o[top:]
-    del o[top:]
-    # one synapse's update as a macro, used by the full and the partial sweep
-    o.append(f"#define SYN{c}(j_, i_) do {{ \\")
-    o.extend(line + " \\" for line in body)
-    o.append("  } while (0)")
-    nsyn = int(cn.mask.sum())
-    o.append(f"        if (full) {{ for (int s2 = 0; s2 < {nsyn}; s2++) "
-             f"SYN{c}(c{c}_sj[s2], c{c}_si[s2]); }}")
-    o.append(f"        else {{ int nc = 0, cols[{N1}]; for (int i = 0; i < {N1}; i++) "
-             f"if (cx[i]) cols[nc++] = i;")
-    o.append(f"          for (int j = 0; j < {Q}; j++) {{ if (ry[j]) {{ for (int s2 = c{c}_rp[j]; "
-             f"s2 < c{c}_rp[j + 1]; s2++) SYN{c}(j, c{c}_si[s2]); }} else for (int k = 0; "
-             f"k < nc; k++) {{ const int i = cols[k]; if (c{c}_m[j * {Pn} + i]) SYN{c}(j, i); }} }}")
-    o.append("        }")
-    o.append(f"#undef SYN{c}")
-    if stoch:
-        o.append("        mv[a] = 0;")
-    else:
-        o.append("        if (changed) mv[a] = 0; else { mv[a] = 1; mu[a] = upat;")
-        if "x0" in names:
-            o.append(f"          memcpy(mx, xv, {N1});")
-        for y in ys:
-            o.append(f"          memcpy(my + {(y - 1) * N2}, yv{y}, {N2 * 8});")
-        o.append("        }")
+    for ri, rule, new, clipped in sem.learn_synapse(blk, lr, sem.learning_ranges(prof),
+                                                    rule_vars(), bits):
+        blk.emit(f"clips[a] += {blk.flag(clipped)}; {rule.target} = {blk.num(new)};")
+    o.extend("        " + x for x in blk.lines)
+    o.append("        Tg[f] = t; Wg[f] = w;")
     o.append("      }")
     o.append("    }")
     return o
@@ -754,7 +574,3 @@ int ucc_run(void **P, const i64 *io, i64 *faults) {
 }
 int ucc_abi(void) { return 1; }
 """
-
-
-def clip_expr(v: str, lo: int, hi: int) -> str:
-    return f"{v} < {lit(lo)} ? {lit(lo)} : {v} > {lit(hi)} ? {lit(hi)} : {v}"

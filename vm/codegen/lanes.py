@@ -6,13 +6,14 @@ block is a vector ``V`` with one lane per agent (GCC's vector extensions, compil
 so that ``c ? a : b`` works on vectors), and every decoded instruction is one vector
 operation.  Two widths (:class:`Width`): lanes of int32, 16 agents per 512-bit vector
 (the default), or of int64, 8 agents.  With int32 lanes an instruction runs natively
-only when :func:`native32` proves that every intermediate of its template fits int32
-for any operands in the state range; the others (multiplies, wide shifts) widen their
+only when :func:`native32` proves that every intermediate of its C fits int32 for any
+operands in the state range; the others (multiplies, wide shifts) widen their
 operands to int64 (``VW``), compute exactly as the int64 lanes do, and narrow the bounded
-result.  Accumulators and event counters are int64 in both widths.  The instruction's expression is the compiled engine's: both take it from
-:data:`vm.codegen.cgen.TEMPLATES` and bound it with :func:`vm.codegen.cgen.bound_policy`
-(the two macros the templates use, SHL and BOOL, have a scalar and a vector definition),
-so there is one table of instruction semantics.
+result.  Accumulators and event counters are int64 in both widths.  The instruction's
+expression is the compiled engine's: both run its ISA table semantics function through
+the C-expression kernel (:func:`vm.codegen.cgen.instruction_c`) and bound it with the
+kernel's ``bound`` (the two macros that C uses, SHL and BOOL, have a scalar and a vector
+definition), so the ISA table is the one source of instruction semantics.
 
 Control flow is predicated.  Each lane has an active mask ``m`` and a pending branch
 target ``tg``: a taken branch parks the lane (m = 0, tg = target), a label re-activates
@@ -38,10 +39,13 @@ reference's.  Identifiers are made from indices only and every pasted value goes
 """
 from __future__ import annotations
 
+from ucc.isa.kernels import CVal
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
-from .cgen import (HEADER, CodegenError, K, Layout, bound_policy, clip_expr, gate_prefix, lit,
-                   template, trace_index, written_before_read)
+from .. import semantics as sem
+from .cblock import CBlock
+from .cgen import (HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
+                   kernel, lit, trace_index, written_before_read)
 from .lanes_step import RUNNER, emit_block, emit_tables, emit_transfer, probe_rows
 from .plan import Buf, ConnPlan, PopPlan
 from .width import Width, accumulator_plan, fits32, native32, uniform_ports
@@ -140,24 +144,24 @@ def _labels(ops) -> list[int]:
                    and op.target < n})
 
 
-def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) -> None:
+def _emit_op(op, nxt: str, pp: PopPlan, prof, kern, track: bool, o: list[str]) -> None:
     """One instruction on all lanes: V values, m the active lanes (-1 / 0)."""
-    kind, tpl = template(op)
+    kind = op.klass
     addr = int(op.addr)
     if track:
         o.append(f"  cyc += m & {int(op.cycles)}; {{ const V e = m & (cyc > "
                  f"{lit(prof.cycle_budget)}); if (ANY(e)) FAULTS(2, {addr}, e); }}")
     ab = f"const V a = r{op.ra}, b = r{op.rb}; (void)a; (void)b;"
     if kind == ALU:
-        bound, event = bound_policy(op.ins.policy, Kc)
+        bound, event = kern.bound("v", op.ins.policy)
         if pp.lw.bits == 64 or native32(op, prof):
             T, Z, ab2, narrow = "V", "ZV", ab, ""
         else:                    # widened: int64 lanes, exactly as the 64-bit engine
             T, Z, narrow = "VW", "ZW", "NAR"
             ab2 = f"const VW a = WID(r{op.ra}), b = WID(r{op.rb}); (void)a; (void)b;"
             if op.ins.policy == "sat":     # the same bound, as min/max (see CLIPW)
-                bound = f"r = CLIPW(v, {lit(Kc.lo)}, {lit(Kc.hi)});"
-        s = f"  {{ {ab2} const {T} v = {Z} + ({tpl('a', 'b', int(op.imm), Kc)}); {T} r; {bound}"
+                bound = f"r = CLIPW(v, {lit(kern.lo)}, {lit(kern.hi)});"
+        s = f"  {{ {ab2} const {T} v = {Z} + {instruction_c(op, kern, 'a', 'b')}; {T} r; {bound}"
         if event:
             ne = "NEQW(r, v)" if narrow else "(r != v)"
             s += (f" const V e = m & {ne}; if (ANY(e)) {{ STW(O{op.rd}, "
@@ -166,7 +170,7 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         o.append(s)
     elif kind == BRANCH:
         t = int(op.target)
-        o.append(f"  {{ {ab} const V c = m & ({tpl('a', 'b', int(op.imm), Kc)}); "
+        o.append(f"  {{ {ab} const V c = m & {instruction_c(op, kern, 'a', 'b')}; "
                  f"tg = c ? ZV + {t} : tg; m &= ~c; }} if (!ANY(m)) goto {nxt};")
     elif kind == JUMP:
         o.append(f"  tg = m ? ZV + {int(op.target)} : tg; m = ZV; goto {nxt};")
@@ -176,18 +180,21 @@ def _emit_op(op, nxt: str, pp: PopPlan, prof, Kc: K, track: bool, o: list[str]) 
         q = int(op.port)
         o.append(f"  r{op.rd} = m ? {pp.acc_now(q)} : r{op.rd};")
     elif kind == SEND:
-        plo, phi = prof.payload_range
         q = int(op.port)
+        blk = CBlock("V")
+        w = blk.num(sem.send_payload(blk, CVal(f"r{op.ra}"), prof))
         push = (f" if (ANY(m) && !ANY(s0)) SL{q}[1 + SL{q}[0]++] = n;" if pp.lists else "")
-        o.append(f"  {{ const V v = r{op.ra}, w = {clip_expr('v', plo, phi)}, s0 = LD(SNT{q}); "
-                 f"ST(OUT{q}, m ? w : LD(OUT{q})); ST(SNT{q}, s0 | (m & 1)); "
+        o.append(f"  {{ {' '.join(blk.lines)} const V s0 = LD(SNT{q}); "
+                 f"ST(OUT{q}, m ? {w} : LD(OUT{q})); ST(SNT{q}, s0 | (m & 1)); "
                  f"snd |= ANY(m);{push} }}")
     elif kind == TRACE:
         idx = trace_index(op, pp.T)
-        lo, hi = prof.trace_range
-        o.append(f"  {{ const V v = r{op.ra}, w = {clip_expr('v', lo, hi)}; "
-                 f"const V old = LD(Y{idx}), c = m & (w != v); STW(YC{idx}, LDW(YC{idx}) - WID(c)); "
-                 f"chg |= ANY(c | (m & (w != old))); ST(Y{idx}, m ? w : old); }}")
+        blk = CBlock("V")
+        w, clipped = sem.trace_value(blk, CVal(f"r{op.ra}"), prof)
+        w = blk.num(w)
+        o.append(f"  {{ {' '.join(blk.lines)} const V old = LD(Y{idx}), c = m & "
+                 f"{blk.flag(clipped)}; STW(YC{idx}, LDW(YC{idx}) - WID(c)); "
+                 f"chg |= ANY(c | (m & ({w} != old))); ST(Y{idx}, m ? {w} : old); }}")
     elif kind == NOP:
         o.append("  ;")
 
@@ -212,7 +219,7 @@ def branch_chains(ops, labels) -> dict:
     return out
 
 
-def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
+def _pop_function(pp: PopPlan, prof, kern) -> list[str]:
     ops = pp.prog.ops
     n_ops = len(ops)
     track = pp.prog.max_cycles > prof.cycle_budget
@@ -281,14 +288,13 @@ def _pop_function(pp: PopPlan, prof, Kc: K) -> list[str]:
             body.append(f"L{a}: m |= VALID & (tg == {a}); if (!ANY(m)) goto {nxt};")
         if a in chains:                 # branches to one target, back to back: one test
             run = chains[a]
-            conds = " | ".join(f"({template(x)[1](f'r{x.ra}', f'r{x.rb}', int(x.imm), Kc)})"
-                               for x in run)
+            conds = " | ".join(instruction_c(x, kern, f"r{x.ra}", f"r{x.rb}") for x in run)
             t = int(op.target)
             body.append(f"  {{ const V c = m & ({conds}); tg = c ? ZV + {t} : tg; m &= ~c; }} "
                         f"if (!ANY(m)) goto {nxt};")
             skip.update(int(x.addr) for x in run[1:])
             continue
-        _emit_op(op, nxt, pp, prof, Kc, track, body)
+        _emit_op(op, nxt, pp, prof, kern, track, body)
     o.extend("    " + line for line in body)
     o.append("    Lend:")
     # a run changed something: a state register, counter, trace or send.  Temporaries
@@ -324,7 +330,7 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
         raise CodegenError("state and payload widths above 32 bits are not supported")
     if prof.shift_bits > 5:
         raise CodegenError("shift immediates above 31 are not supported")
-    Kc = K(prof.state_bits, prof.imm_bits)
+    kern = kernel(prof)
     L = Layout()
     S: dict = {}
     for k in range(len(pops)):
@@ -356,7 +362,7 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
         out.extend(emit_tables(cp))
     for pp in pplans:
         out.append(f"#define KPOP {pp.k}")
-        out.extend(_pop_function(pp, prof, Kc))
+        out.extend(_pop_function(pp, prof, kern))
         out.append("#undef KPOP")
     out.extend(emit_transfer(pplans, cplans, S, prof))
     out.extend(emit_block(net, pplans, cplans, pindex, prof, S, buf))
@@ -367,15 +373,18 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
 
 def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
     """Everything :func:`generate` reads, as bytes (the start-up cache's key): the chip
-    profile, the network file's injections, per population its name, size and program
-    (the object, with the names and initial values the loader added), per connection
+    profile, the network file's injections, the ISA table entries and C of the
+    instructions used (:func:`vm.codegen.cgen.instruction_signature`), per population its
+    name, size and program (the object, with the names and initial values the loader
+    added), per connection
     its ends, mask, current and initial weights and learning.  A test perturbs each of
     them and checks that the key changes (tests/engines/test_lanes_cache.py)."""
     import pickle
     from ucc.cache import profile_fingerprint
 
     parts = [b"bits %d" % bits, profile_fingerprint(net.profile).encode(),
-             repr([(i.step, i.pop, i.port, i.neurons, i.value) for i in net.injects]).encode()]
+             repr([(i.step, i.pop, i.port, i.neurons, i.value) for i in net.injects]).encode(),
+             repr(instruction_signature([ps.prog for ps in pops], kernel(net.profile))).encode()]
     objs: dict = {}
     for ps in pops:
         pr = ps.prog

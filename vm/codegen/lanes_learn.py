@@ -2,12 +2,16 @@
 cgen_lanes_step): one stage per plastic connection that evaluates, exactly as the
 reference, only the synapses that can change this step (rows whose traces changed,
 columns whose x0 changed, synapses the last evaluation changed), with the row path for
-rules that only clip or do not depend on their own target (docs/engines.md)."""
+rules that only clip or do not depend on their own target (docs/engines.md).  The
+arithmetic of a synapse's rules is vm.semantics' (learn_synapse, rule_update), run by
+the statement-writing C kernel (vm.codegen.cblock) on int32 or int64 lanes."""
 from __future__ import annotations
 
-from types import SimpleNamespace
+from ucc.isa.kernels import CVal
 
-from .cgen import lit, rule_inputs, rule_total
+from .. import semantics as sem
+from .cblock import CBlock
+from .cgen import lit, rule_inputs, rule_vars
 from .plan import ConnPlan
 from .width import rule_fits32
 
@@ -129,15 +133,10 @@ def learn_stage(cp: ConnPlan, prof) -> list[str]:
     return o
 
 
-def _binary(lr, prof) -> tuple[str, ...]:
-    """The rule variables that are 0 or 1 (x0, uK): products with them are masks."""
-    return ("x0",) + tuple(f"u{u}" for u in rule_inputs(lr, prof)[1])
-
-
 def _u_lanes(lr, prof, T: str, Z: str, narrow: bool) -> list[str]:
-    """uK as lanes: the step's scalar broadcast; u0 is 1 at every step (a constant)."""
-    return [f"  const {T} u{u} = {Z} + " + ("1; \\" if u == 0 else
-            f"({'lane_t' if narrow else 'i64'})u{u}s; \\") for u in rule_inputs(lr, prof)[1]]
+    """uK as lanes: the step's scalar broadcast (u0 is the constant 1: rule_vars)."""
+    return [f"  const {T} u{u} = {Z} + ({'lane_t' if narrow else 'i64'})u{u}s; \\"
+            for u in rule_inputs(lr, prof)[1] if u != 0]
 
 
 def _rule_kind(rule, zero_x: bool) -> str:
@@ -209,15 +208,14 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
           [f"  const V y{y} = LD(YV{y} + j * LB); (void)y{y}; \\" for y in ys]
           + _u_lanes(lr, prof, "V", "ZV", True)]
     for k, (ri, rule) in enumerate(free):
-        d = rule.denominator_bits
-        rest = SimpleNamespace(terms=[t for t in rule.terms if rule.target not in t.vars
-                                      and "x0" not in t.vars], denominator_bits=d)   # x0 = 0
-        tot = rule_total(rest, binary=_binary(lr, prof))
-        val = f"(({tot}) + {lit(1 << (d - 1))}) >> {d}" if d else f"({tot})"
-        lo, hi = ranges[rule.target]
-        o.append(f"          {{ const V nv = ZV + {val}; const V c1 = nv < {lit(lo)}, "
-                 f"c2 = nv > {lit(hi)}; fv{c}[{k}][j] = c1 ? {lit(lo)} : c2 ? {lit(hi)} "
-                 f": nv; fc{c}[{k}][j] = c1 | c2; }}")
+        # x0 = 0, and a free rule's value does not depend on its own target (_rule_kind):
+        # vm.semantics' rule with both known zero (x0 terms and the target's term vanish)
+        blk = CBlock("V", "ZV")
+        new, clipped = sem.rule_update(blk, rule, lr.rounding,
+                                       rule_vars(True, zero=("x0", rule.target)),
+                                       ranges[rule.target])
+        o.append("          { " + " ".join(blk.lines) + f" fv{c}[{k}][j] = {blk.num(new)}; "
+                 f"fc{c}[{k}][j] = {blk.flag(clipped)}; }}")
     # fa: whether a lane of the row clips (then every synapse of it counts a clip and
     # stays marked); mostly 0, so a synapse of the row path costs one store
     o.append(f"          fa{c}[j] = ANY((ZV" + "".join(f" | fc{c}[{k}][j]" for k in range(len(free)))
@@ -232,12 +230,16 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
                 + "".join(f"CL{c} -= fc{c}[{k}][j]; " for k in range(len(free))) + "} \\")
     if cp.pre.lw.bits == 64:
         for rule in lr.rules:
-            if _rule_kind(rule, True) == "clip":
-                lo, hi = ranges[rule.target]
-                body.append(f"  {{ lane_t *px = L + {off[rule.target]} + s * LB; V nv = LD(px); "
-                            f"const V c1 = nv < {lit(lo)}, c2 = nv > {lit(hi)}; "
-                            f"ST(px, c1 ? {lit(lo)} : c2 ? {lit(hi)} : nv); "
-                            f"CL{c} -= c1 | c2; }} \\")
+            if _rule_kind(rule, True) == "clip":      # (x0 = 0: every term vanishes)
+                blk = CBlock("V", "ZV")
+                x = rule_vars(True, zero=("x0",))
+                new, clipped = sem.rule_update(
+                    blk, rule, lr.rounding,
+                    lambda v, tv=rule.target, x=x: CVal("nv") if v == tv else x(v),
+                    ranges[rule.target])
+                body.append(f"  {{ lane_t *px = L + {off[rule.target]} + s * LB; "
+                            f"const V nv = LD(px); " + " ".join(blk.lines)
+                            + f" ST(px, {blk.num(new)}); CL{c} -= {blk.flag(clipped)}; }} \\")
     body.append("  } while (0)")
     return o + body
 
@@ -266,30 +268,23 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
         syn.append(f"  const {T} y{y} = {wid(f'LD(YV{y} + j * LB)')}; \\")
     syn += _u_lanes(lr, prof, T, Z, narrow)
 
+    blk = CBlock(T, Z, clipw=not narrow)
+    var = rule_vars(True, zero=("x0",) if zero_x else ())
+
+    def bits(ri: int, d: int) -> CVal:
+        blk.emit(f"{T} rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = synapse_bits("
+                 f"(u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, (u64)i, "
+                 f"{int(d)});")
+        return CVal(f"rb{ri}")
+
     def apply(ch: str, count: bool) -> None:
-        """The rules once on t and w (tag first), marking changes in ch."""
-        for ri, rule in enumerate(lr.rules):
-            d = rule.denominator_bits
-            lo, hi = ranges[rule.target]
-            tv = rule.target
-            clip = (f"const {T} c1 = nv < {lit(lo)}, c2 = nv > {lit(hi)}; "
-                    f"nv = c1 ? {lit(lo)} : c2 ? {lit(hi)} : nv; "
-                    f"{ch} |= (c1 | c2) | (nv != {tv}); "
-                    + (f"CL{c} -= {nar('c1 | c2')}; " if count else "") + f"{tv} = nv;")
-            if zero_x and all("x0" in term.vars for term in rule.terms):
-                syn.append(f"    {{ {T} nv = {tv}; {clip} }} \\")
-                continue
-            tot = rule_total(rule, binary=_binary(lr, prof))
-            if stoch and d:
-                syn.append(f"    {T} rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = "
-                           f"synapse_bits((u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, "
-                           f"(u64)step, (u64)j, (u64)i, {d}); \\")
-                dl = f"(tot + rb{ri}) >> {d}"
-            elif d:
-                dl = f"(tot + {lit(1 << (d - 1))}) >> {d}"
-            else:
-                dl = "tot"
-            syn.append(f"    {{ const {T} tot = {Z} + ({tot}); {T} nv = {tv} + ({dl}); {clip} }} \\")
+        """The rules once on t and w (vm.semantics.learn_synapse), marking changes in ch."""
+        for ri, rule, new, clipped in sem.learn_synapse(blk, lr, ranges, var, bits):
+            tv, nv, cl = rule.target, blk.num(new), blk.flag(clipped)
+            blk.emit(f"{ch} |= {cl} | ({nv} != {tv});"
+                     + (f" CL{c} -= {nar(cl)};" if count else "") + f" {tv} = {nv};")
+        syn.extend(f"    {x} \\" for x in blk.lines)
+        blk.lines.clear()
 
     apply("ch", True)
     syn.append(f"  ST(Tg, {nar('t')}); ST(Wg, {nar('w')}); \\")

@@ -7,10 +7,13 @@ the compiler's time stays linear in the size of the network; the small ones (beg
 deliver) are inlined into the step loop while the network is small (SMALL_STAGE)."""
 from __future__ import annotations
 
-from .cgen import (I64_MAX, I64_MIN, CodegenError, carray, clip_expr, csr, injection_neurons,
-                   lit)
-from .plan import Buf, ConnPlan, PopPlan
+from ucc.isa.kernels import I64_MAX, I64_MIN, C, CVal
+
+from .. import semantics as sem
+from .cblock import CBlock
+from .cgen import CodegenError, carray, csr, injection_neurons, lit
 from .lanes_learn import learn_stage
+from .plan import Buf, ConnPlan, PopPlan
 from .width import PENDING_BOUND
 
 # ucc_run's result bits beside 1 (a fault), and the fault kind of a refused agent (the
@@ -195,49 +198,51 @@ def _deliver(cp: ConnPlan, S) -> list[str]:
              f"const V dp = LD(DP + i * LB), nz = (LD(DS + i * LB) != 0) & (dp != 0);")
     o.append("        if (!ANY(nz)) continue;")
     wide = post.accw[qq]
+    m = C(64)
+    pay = C.expr(sem.spike_payload(m, CVal("nz", cond=True), CVal("dp")))
+
+    def add(w: str) -> str:                # the synapse's exact contribution
+        return C.expr(sem.synapse_input(m, CVal(w), CVal("pay")))
     if post.accu[qq]:                  # one sum for all post neurons: row 0's synapses
-        o.append("        const V pay = nz ? dp : ZV;")
+        o.append(f"        const V pay = {pay};")
         o.append(f"        const int f0 = c{c}_u0[i]; if (f0 >= 0) ST(AC, LD(AC) + "
-                 f"(lane_t)W[f0] * pay);")
+                 f"{add('(lane_t)W[f0]')});")
         o.append(f"        tch[{post.k}] = 1; }}")
         o.append("    }")
         return o
-    o.append(f"        const {'VW' if wide else 'V'} pay = {'WID' if wide else ''}(nz ? dp : ZV);")
+    o.append(f"        const {'VW' if wide else 'V'} pay = {'WID' if wide else ''}({pay});")
     o.append(f"        for (int s2 = c{c}_ptr[i]; s2 < c{c}_ptr[i + 1]; s2++) {{ "
              f"{'i64' if wide else 'lane_t'} *ac = AC + c{c}_post[s2] * LB;")
     w = (f"{'WID' if wide else ''}(LD(L + {cp.W} + c{c}_ls[s2] * LB))" if cp.plastic
          else f"({'i64' if wide else 'lane_t'})W[c{c}_flat[s2]]")
     if wide:
-        o.append(f"          STW(ac, LDW(ac) + {w} * pay); }}")
+        o.append(f"          STW(ac, LDW(ac) + {add(w)}); }}")
     else:
-        o.append(f"          ST(ac, LD(ac) + {w} * pay); }}")
+        o.append(f"          ST(ac, LD(ac) + {add(w)}); }}")
     o.append(f"        tch[{post.k}] = 1; }}")
     o.append("    }")
     return o
 
 
 def _bound_acc(pp: PopPlan, prof) -> list[str]:
-    plo, phi = prof.payload_range
     o = ["    {                    /* the step loop checked that input arrived */"]
     for q in range(pp.pin):
         wide = pp.accw[q]
         T, t, ld, st = ("VW", "i64", "LDW", "STW") if wide else ("V", "lane_t", "LD", "ST")
-        if prof.accumulator == "saturate":     # (CLIPW: min/max; GCC splits ?: badly)
-            b = (f"const VW r = CLIPW(v, {lit(plo)}, {lit(phi)});" if wide
-                 else f"const V r = {clip_expr('v', plo, phi)};")
-        else:
-            b = (f"const {T} r = ((v - ({lit(plo)})) & {lit((1 << prof.payload_bits) - 1)})"
-                 f" + ({lit(plo)});")
+        # vm.semantics' bound (wide: clips as CLIPW, min/max; GCC splits ?: badly)
+        blk = CBlock(T, "ZW" if wide else "ZV", clipw=wide)
+        r, changed = sem.bound_accumulator(blk, CVal("v"), prof)
+        b, ch = " ".join(blk.lines), blk.flag(changed)
         # clip events counted in cl (narrow lanes: this step's, added to the counter)
         cl0 = f"LDW(L + {pp.accc[q]})" if wide else "ZV"
         end = (f"STW(L + {pp.accc[q]}, cl); }}" if wide else
                f"STW(L + {pp.accc[q]}, LDW(L + {pp.accc[q]}) + WID(cl)); }}")
-        n_arr, clip = ((1, f"cl += (r != v) & {pp.N};") if pp.accu[q] else
-                       (pp.N, "cl -= r != v;"))     # a uniform sum: N neurons clip
+        n_arr, clip = ((1, f"cl += {ch} & {pp.N};") if pp.accu[q] else
+                       (pp.N, f"cl -= {ch};"))     # a uniform sum: N neurons clip
         guard = f"if (s == 0 && hp[{pp.k}]) " if pp.noclip[q] else ""
         o.append(f"      {guard}{{ {t} *x = ({t} *)(L + {pp.acc[q]}); {T} cl = {cl0}; "
                  f"for (int n = 0; n < {n_arr}; n++) {{ const {T} v = {ld}(x + n * LB); "
-                 f"{b} {clip} {st}(x + n * LB, r); }} " + end)
+                 f"{b} {clip} {st}(x + n * LB, {blk.num(r)}); }} " + end)
     o.append(f"      ad[{pp.k}] = 1; }}")
     return o
 

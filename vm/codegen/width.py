@@ -17,6 +17,8 @@ from __future__ import annotations
 import dataclasses
 from typing import NamedTuple
 
+from ucc.isa.kernels import Magnitude
+
 from .cgen import CodegenError
 
 INT32_MAX = (1 << 31) - 1
@@ -42,44 +44,14 @@ def fits32(prof) -> bool:
                prof.trace_bits) <= 28 and prof.payload_bits <= prof.state_bits
 
 
-def _magnitude(op, A: int, prof) -> int | None:
-    """The largest magnitude of any intermediate value of ``op``'s template (cgen.
-    TEMPLATES) with every register operand in [-A, A]; None: not bounded here."""
-    mn, i = op.ins.mnemonic, int(op.imm)
-    if mn in ("add", "sub", "adds", "subs", "addm"):
-        return 2 * A
-    if mn in ("addi", "addsi", "slti"):
-        return A + abs(i)
-    if mn in ("neg", "abs", "and", "or", "xor", "not", "mov", "min", "max", "sra", "srai",
-              "slt", "sle", "seq", "sne"):
-        return A
-    if mn in ("andi", "ori", "xori"):
-        return max(A, 1 << abs(i).bit_length())
-    if mn in ("zext", "sext"):
-        return max(A, 1 << i)
-    if mn in ("srl", "srli"):
-        return 1 << prof.state_bits
-    if mn == "srari":
-        return A + ((1 << i) >> 1)
-    if mn == "ldi":
-        return abs(i)
-    if mn == "lui":
-        return abs(i << prof.imm_bits)
-    if mn == "slli":
-        return A << i
-    if mn in ("mul", "mulm"):
-        return A * A
-    if mn in ("mulsh", "mulshr"):
-        return A * A + (1 << i)
-    return None                            # sll, srar: always widened
-
-
 def native32(op, prof) -> bool:
     """Whether an ALU instruction computes exactly on int32 lanes: every intermediate
-    of its template, plus the offset its bound policy adds, fits int32."""
-    A = 1 << (prof.state_bits - 1)
-    m = _magnitude(op, A, prof)
-    return m is not None and m + A <= INT32_MAX
+    of its semantics function (bounded by the interval kernel, :class:`ucc.isa.kernels.
+    Magnitude`, with register operands in the state range), plus the offset its bound
+    policy adds, fits int32."""
+    peak = Magnitude(prof.state_bits, prof.imm_bits).max_intermediate(
+        op.ins, prof.state_range, int(op.imm))
+    return peak is not None and peak + (1 << (prof.state_bits - 1)) <= INT32_MAX
 
 
 def rule_fits32(lr, prof) -> bool:

@@ -15,6 +15,7 @@ import numpy as np
 from ucc.isa.kernels import Array
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
+from .. import semantics as S
 from ..faults import fault_from
 from ..rng import synapse_bits
 from ..state import State
@@ -71,7 +72,7 @@ class BatchedEngine:
     def deliver(self) -> dict[str, bool]:
         """Accumulate this step's input per (population, port); returns, per population,
         whether all of its input is zero."""
-        st, prof = self.st, self.prof
+        st, prof, m = self.st, self.prof, self.m
         total: dict[tuple[str, int], np.ndarray] = {}
 
         def add(key, arr):
@@ -99,12 +100,13 @@ class BatchedEngine:
                 continue
             payload = payloads.get(k)
             if payload is None:
-                payload = payloads[k] = np.where(sent, pre.dout[c.pre_port], 0)   # (A, P)
+                payload = payloads[k] = S.spike_payload(m, sent, pre.dout[c.pre_port])  # (A, P)
+            # the sums of S.synapse_input (w x payload) over the pre neurons, exactly
             if c.plastic:
                 contrib = np.einsum("aqp,ap->aq", cs.W, payload)
             elif cs.gather is not None:
                 src, w = cs.gather
-                contrib = payload[:, src] * w
+                contrib = S.synapse_input(m, w, payload[:, src])
             elif cs.exact_f64:
                 pf = floats.get(k)
                 if pf is None:
@@ -114,7 +116,6 @@ class BatchedEngine:
                 contrib = payload @ cs.W.T
             add((c.post, c.post_port), contrib)
         zero = {}
-        sat = prof.accumulator == "saturate"
         for name, ps in st.pops.items():
             for k in range(ps.acc.shape[0]):
                 t = total.get((name, k))
@@ -124,11 +125,9 @@ class BatchedEngine:
                         ps.acc_zero[k] = True
                     continue
                 lo, hi = int(t.min()), int(t.max())
-                if lo < self.plo or hi > self.phi:
-                    r = np.clip(t, self.plo, self.phi) if sat else \
-                        ((t - self.plo) & ((1 << prof.payload_bits) - 1)) + self.plo
-                    ps.acc_clips[k] += (r != t).sum(axis=1)
-                    t = r
+                if lo < self.plo or hi > self.phi:      # (else the bound changes nothing)
+                    t, changed = S.bound_accumulator(m, t, prof)
+                    ps.acc_clips[k] += changed.sum(axis=1)
                     lo, hi = int(t.min()), int(t.max())
                 ps.acc[k] = t
                 ps.acc_zero[k] = lo == 0 and hi == 0
@@ -210,7 +209,7 @@ class BatchedEngine:
                 a = ps.acc[op.port]
                 R[op.rd] = a if lanes is None else np.where(lanes, a, R[op.rd])
             elif k == SEND:
-                v = np.clip(R[op.ra], self.plo, self.phi)
+                v = S.send_payload(m, R[op.ra], prof)
                 if lanes is None:
                     ps.out[op.port] = v
                     ps.sent[op.port] = True
@@ -218,9 +217,7 @@ class BatchedEngine:
                     ps.out[op.port] = np.where(lanes, v, ps.out[op.port])
                     ps.sent[op.port] |= lanes
             elif k == TRACE:
-                lo, hi = prof.trace_range
-                v = np.clip(R[op.ra], lo, hi)
-                cl = v != R[op.ra]
+                v, cl = S.trace_value(m, R[op.ra], prof)
                 if lanes is not None:
                     cl &= lanes
                 if cl.any():
@@ -254,16 +251,18 @@ class BatchedEngine:
 
     # ------------------------------------------------------------ learning
     def learn(self) -> None:
-        """Evaluate every plastic connection's rules (tag first, then weight).
+        """Evaluate every plastic connection's rules (vm.semantics, in its order: tag
+        first, then weight), rule by rule over all agents and synapses at once.
 
         A rule is a function of (t, w, x0, y1..yT, uK).  When its last evaluation changed
         nothing and none of the variables it reads has changed since (x0 all zero both
         times), this evaluation would change nothing either, and it is skipped.  Terms
         with a factor that is zero everywhere (x0 without spikes, a uK off this step, a
-        trace that is zero) are skipped too.  A rule with stochastic rounding is never
-        skipped: its random bits change every step."""
-        st, prof = self.st, self.prof
+        trace that is zero) are skipped too (the lookup says "known zero").  A rule with
+        stochastic rounding is never skipped: its random bits change every step."""
+        st, prof, m = self.st, self.prof, self.m
         step = st.step
+        ranges = S.learning_ranges(prof)
         for cs in st.conns:
             c = cs.conn
             if not c.plastic:
@@ -271,13 +270,12 @@ class BatchedEngine:
             pre, post = st.pops[c.pre], st.pops[c.post]
             x0 = pre.dsent[c.pre_port]
             x0_any = bool(x0.any())
-            x0v = None
-            ranges = {"t": prof.tag_range, "w": prof.weight_range}
             arrays = {"t": cs.T, "w": cs.W}
             versions = cs.__dict__.setdefault("versions", {"t": 0, "w": 0})
             memo = cs.__dict__.setdefault("memo", {})
             dense = bool(c.mask.all())
-            for ri, rule in enumerate(c.learning.rules):
+            var = self._lookup(x0, x0_any, post, arrays, step)
+            for ri, rule in S.rules_in_order(c.learning):
                 names = self._vars.get(id(rule))
                 if names is None:
                     names = self._vars[id(rule)] = frozenset(rule.variables())
@@ -290,68 +288,21 @@ class BatchedEngine:
                        versions["t"] if rule.target == "t" else versions["w"])
                 last = memo.get(ri)
                 # stochastic rounding draws new bits every step: never skip it
-                fresh_bits = c.learning.rounding == "stochastic" and rule.denominator_bits
+                d = rule.denominator_bits
+                fresh_bits = c.learning.rounding == "stochastic" and d
                 if not fresh_bits and last is not None and last[0] == key and \
                         ("x0" not in names or not x0_any) and \
                         all(np.array_equal(last[1][v], post.traces[int(v[1:]) - 1]) for v in ys):
                     continue
-                d = rule.denominator_bits
-                total = None
-                for term in rule.terms:
-                    coef = int(term.coef * (1 << d))
-                    arr = None
-                    zero = False
-                    for v in term.vars:
-                        if v[0] == "u":
-                            zero |= step % (1 << int(v[1:])) != 0
-                            continue
-                        if v == "x0":
-                            if not x0_any:
-                                zero = True
-                                break
-                            if x0v is None:
-                                x0v = x0.astype(I64)[:, None, :]
-                            a = x0v
-                        elif v[0] == "y":
-                            a = post.traces[int(v[1:]) - 1][:, :, None]
-                            if not a.any():
-                                zero = True
-                                break
-                        else:
-                            a = arrays[v]
-                        arr = a if arr is None else arr * a
-                    if zero or coef == 0:
-                        continue
-                    if arr is None:
-                        part = np.int64(coef)
-                    elif coef == 1:
-                        part = arr
-                    elif coef == -1:
-                        part = -arr
-                    else:
-                        part = coef * arr
-                    total = part if total is None else total + part
-                if total is not None:
-                    if c.learning.rounding == "stochastic" and d:
-                        u = self._uniform(cs, ri, step, d)
-                        delta = (total + u) >> d
-                    elif d:
-                        delta = (total + (1 << (d - 1))) >> d
-                    else:
-                        delta = total
-                    changed = bool(np.any(delta))
-                else:
-                    changed = False
+                delta = S.rule_delta(m, rule, c.learning.rounding, var,
+                                     lambda cs=cs, ri=ri, d=d: self._uniform(cs, ri, step, d))
+                changed = bool(np.any(delta))      # (else the rule changes nothing)
                 if changed:
                     old = arrays[rule.target]
-                    new = old + delta
-                    lo, hi = ranges[rule.target]
-                    if int(new.min()) < lo or int(new.max()) > hi:
-                        clipped = (new < lo) | (new > hi)
-                        if not dense:
-                            clipped &= c.mask
-                        cs.clips += clipped.sum(axis=(1, 2))
-                        new = np.clip(new, lo, hi)
+                    new, clipped = S.target_update(m, old, delta, *ranges[rule.target])
+                    if not dense:
+                        clipped &= c.mask
+                    cs.clips += clipped.sum(axis=(1, 2))
                     if dense:
                         old[...] = new
                     else:
@@ -360,6 +311,27 @@ class BatchedEngine:
                 key = key[:4] + (versions["t"] if rule.target == "t" else versions["w"],)
                 memo[ri] = None if changed else \
                     (key, {v: post.traces[int(v[1:]) - 1].copy() for v in ys})
+
+    @staticmethod
+    def _lookup(x0, x0_any: bool, post, arrays: dict, step: int):
+        """The variables of a connection's rules over (agents, post, pre), broadcastable,
+        for vm.semantics; None: zero everywhere."""
+        x0v = []
+
+        def var(v):
+            if v[0] == "u":
+                return 1 if step % (1 << int(v[1:])) == 0 else 0
+            if v == "x0":
+                if not x0_any:
+                    return None
+                if not x0v:
+                    x0v.append(x0.astype(I64)[:, None, :])
+                return x0v[0]
+            if v[0] == "y":
+                a = post.traces[int(v[1:]) - 1][:, :, None]
+                return a if a.any() else None
+            return arrays[v]
+        return var
 
     def _uniform(self, cs, ri: int, step: int, d: int) -> np.ndarray:
         Q, P = cs.conn.mask.shape

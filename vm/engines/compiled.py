@@ -13,10 +13,8 @@ of the generated source and the compiler flags, written atomically.  Without a C
 
 Skipping work (exact): a population's agent slice is skipped when its input is all zero
 and its last run with all-zero input changed nothing (no register, trace, counter or
-spike); a plastic connection's agent is skipped when its rules' last evaluation changed
-nothing and x0, the traces read and the uK pattern are the same as then (nearest
-rounding only).  ``Simulation.set`` (ps.idle = False) and ``set_weights`` (drops
-``cs.memo``) invalidate these.
+spike); ``Simulation.set`` (ps.idle = False) invalidates that.  Learning sweeps every
+synapse every step (networks that learn run on the lanes engine by default).
 """
 from __future__ import annotations
 
@@ -31,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..codegen import cgen
-from ucc.boot import cache_root
+from ucc.paths import cache_root
 
 from ..faults import fault_from
 from ..state import State
@@ -144,20 +142,13 @@ class CompiledEngine:
         self.source = src
         self.layout = layout
         self.lib, self.compile_seconds = build(src, self.flags)
-        # engine-side arrays (flags and memos), per population / connection
-        T = max(net.profile.traces, 1)
+        # engine-side arrays (flags), per population; the tags of connections
         self.aux = []
         for ps in self.pops:
             ps_aux = {"idle": np.zeros(A, np.uint8), "dirty": np.ones(A, np.uint8),
                       "sdirty": np.ones((A, 2), np.uint8)}
             self.aux.append(ps_aux)
-        self.caux = []
-        for cs in self.conns:
-            Q, Pn = cs.conn.mask.shape
-            self.caux.append({"mvalid": np.zeros(A, np.uint8), "mu": np.zeros(A, I64),
-                              "mx": np.zeros((A, Pn), np.uint8),
-                              "my": np.zeros((A, T, Q), I64),
-                              "T": cs.T if cs.T is not None else np.zeros(1, I64)})
+        self.caux = [{"T": cs.T if cs.T is not None else np.zeros(1, I64)} for cs in self.conns]
         self.seeds = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds], dtype=np.uint64)
         self.hp = np.zeros(max(len(self.pops), 1), np.uint8)
         self.io = np.zeros(9, I64)              # (io[8]: vm.engines.lanes, refused blocks only)
@@ -222,10 +213,6 @@ class CompiledEngine:
             if not ps.idle or not self.skip_idle:
                 self.aux[k]["idle"][:] = 0
             ps.idle = True
-        for c, cs in enumerate(self.conns):
-            if "memo" not in cs.__dict__ or not self.skip_idle:
-                self.caux[c]["mvalid"][:] = 0
-                cs.__dict__["memo"] = {}
         io = self.io
         io[0], io[1], io[2], io[3] = st.step, self.parity, int(self.strict), self.threads
         io[4], io[5], io[6] = st.agents, steps, int(self.skip_idle)

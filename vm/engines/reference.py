@@ -1,18 +1,20 @@
 """The reference interpreter: plain Python, one neuron at a time — the oracle.
 
 It executes the decoded words with the :class:`ucc.isa.kernels.Scalar` kernel and the
-ISA table's semantics functions, delivers spikes with explicit loops, and evaluates
-learning rules with exact fractions.  It is written to be read, not to be fast; the
-batched engine (``vm.engines.batched``) must agree with it bit for bit.
+ISA table's semantics functions, and the rest of a step -- delivery, the accumulator
+bound, the send and trace clips, the learning rules -- with the same kernel and the step
+semantics of :mod:`vm.semantics`, with explicit loops over agents, neurons and synapses.
+(Learning rules are exact rationals; their integer form there is the same value:
+vm/semantics.py shows it, tests/vm/test_semantics.py checks it against fractions.)  It
+is written to be read, not to be fast; the other engines must agree with it bit for
+bit.
 """
 from __future__ import annotations
-
-import math
-from fractions import Fraction
 
 from ucc.isa.kernels import Scalar
 from ucc.isa.table import ALU, BRANCH, END, JUMP, READ, SEND, TRACE
 
+from .. import semantics as S
 from ..faults import fault_from
 from ..rng import synapse_bits
 from ..state import State
@@ -28,7 +30,6 @@ class ReferenceEngine:
         self.executed = 0                    # instructions executed (all neurons, agents)
         p = state.net.profile
         self.m = Scalar.for_profile(p)
-        self.pay = Scalar(p.payload_bits)
 
     # ------------------------------------------------------------ one step
     def step(self) -> None:
@@ -45,7 +46,7 @@ class ReferenceEngine:
         st.step += 1
 
     def deliver(self) -> None:
-        st, prof = self.st, self.st.net.profile
+        st, prof, m = self.st, self.st.net.profile, self.m
         sums = {}
         for name, ps in st.pops.items():
             for port in range(ps.acc.shape[0]):
@@ -59,17 +60,17 @@ class ReferenceEngine:
             pre = st.pops[c.pre]
             for a in range(st.agents):
                 for i in range(pre.pop.size):
-                    if not pre.dsent[c.pre_port, a, i]:
+                    sent = bool(pre.dsent[c.pre_port, a, i])
+                    if not sent:                     # it delivers nothing
                         continue
-                    payload = int(pre.dout[c.pre_port, a, i])
+                    payload = S.spike_payload(m, sent, int(pre.dout[c.pre_port, a, i]))
                     for j in range(st.pops[c.post].pop.size):
                         if c.mask[j, i]:
                             w = int(cs.W[a, j, i] if c.plastic else cs.W[j, i])
-                            sums[(c.post, c.post_port, a, j)] += w * payload
-        sat = prof.accumulator == "saturate"
+                            sums[(c.post, c.post_port, a, j)] += S.synapse_input(m, w, payload)
         for (name, port, a, n), v in sums.items():
             ps = st.pops[name]
-            r, ov = self.pay.bound(v, "sat" if sat else "mod")
+            r, ov = S.bound_accumulator(m, v, prof)
             if ov:
                 ps.acc_clips[port, a] += 1
             ps.acc[port, a, n] = r
@@ -117,13 +118,12 @@ class ReferenceEngine:
                 if tr:
                     note = f"  {names.get(op.rd, f'r{op.rd}')} = {R[op.rd]}"
             elif k == SEND:
-                v, _ = self.pay.bound(R[op.ra], "sat")
+                v = S.send_payload(m, R[op.ra], prof)
                 ps.out[op.port, a, n] = v
                 ps.sent[op.port, a, n] = True
                 note = f"  spike {v}"
             elif k == TRACE:
-                lo, hi = prof.trace_range
-                v, clipped = m.clip(R[op.ra], lo, hi)
+                v, clipped = S.trace_value(m, R[op.ra], prof)
                 if clipped:
                     ps.trace_clips[op.port - 1, a] += 1
                 ps.traces[op.port - 1, a, n] = v
@@ -142,15 +142,16 @@ class ReferenceEngine:
 
     # ------------------------------------------------------------ learning
     def learn(self) -> None:
-        st, prof = self.st, self.st.net.profile
+        st, prof, m = self.st, self.st.net.profile, self.m
         step = st.step
+        ranges = S.learning_ranges(prof)
         for cs in st.conns:
             c = cs.conn
             if not c.plastic:
                 continue
             pre, post = st.pops[c.pre], st.pops[c.post]
-            ranges = {"t": prof.tag_range, "w": prof.weight_range}
             for a in range(st.agents):
+                seed = int(st.seeds[a])
                 for j in range(post.pop.size):
                     for i in range(pre.pop.size):
                         if not c.mask[j, i]:
@@ -159,29 +160,22 @@ class ReferenceEngine:
                                "x0": 1 if pre.dsent[c.pre_port, a, i] else 0}
                         for k in range(1, prof.traces + 1):
                             val[f"y{k}"] = int(post.traces[k - 1, a, j])
-                        for ri, rule in enumerate(c.learning.rules):
-                            total = Fraction(0)
-                            for term in rule.terms:
-                                prod = term.coef
-                                for v in term.vars:
-                                    if v[0] == "u":
-                                        prod *= 1 if step % (1 << int(v[1:])) == 0 else 0
-                                    else:
-                                        prod *= val[v]
-                                total += prod
-                            if c.learning.rounding == "stochastic":
-                                d = rule.denominator_bits
-                                u = synapse_bits(int(st.seeds[a]), c.index, ri, step, j, i, d)
-                                delta = math.floor(total + Fraction(u, 1 << d))
-                            else:
-                                delta = math.floor(total + Fraction(1, 2))
-                            lo, hi = ranges[rule.target]
-                            new = val[rule.target] + delta
-                            if new < lo or new > hi:
+
+                        def var(v, val=val):
+                            if v[0] == "u":              # 1 at steps that are multiples of 2^K
+                                return 1 if step % (1 << int(v[1:])) == 0 else 0
+                            return val[v]
+
+                        def bits(ri, d, seed=seed, conn=c.index, j=j, i=i):
+                            return synapse_bits(seed, conn, ri, step, j, i, d)
+
+                        new = {"t": val["t"], "w": val["w"]}
+                        for ri, rule, v, clipped in S.learn_synapse(m, c.learning, ranges, var,
+                                                                    bits):
+                            if clipped:
                                 cs.clips[a] += 1
-                                new = lo if new < lo else hi
-                            val[rule.target] = new
-                            if self.trace and new != (cs.T if rule.target == "t" else cs.W)[a, j, i]:
-                                self.trace(f"  learn {c.name}[{j},{i}]: {rule.target} = {new}")
-                        cs.T[a, j, i] = val["t"]
-                        cs.W[a, j, i] = val["w"]
+                            new[rule.target] = v
+                            if self.trace and v != (cs.T if rule.target == "t" else cs.W)[a, j, i]:
+                                self.trace(f"  learn {c.name}[{j},{i}]: {rule.target} = {v}")
+                        cs.T[a, j, i] = new["t"]
+                        cs.W[a, j, i] = new["w"]
