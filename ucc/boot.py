@@ -11,20 +11,14 @@ bytecode against its source as usual.  ``UCC_PYCACHE=off`` (or ``0``, ``no``,
 ``false``) honours ``PYTHONDONTWRITEBYTECODE`` fully.  Only the command does this;
 importing ``ucc`` as a library changes nothing.
 
-Kept free of imports beyond ``os`` and ``sys``: it runs before everything else.
+Kept free of imports beyond ``os``, ``sys`` and :mod:`ucc.paths`: it runs before everything else.
 """
 from __future__ import annotations
 
 import os
 import sys
 
-OFF = ("0", "off", "no", "false")
-
-
-def cache_root() -> str:
-    """``$UCC_CACHE``, default ``~/.cache/ucc`` (the root of every cache of ucc)."""
-    return os.environ.get("UCC_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
-                                                       "ucc")
+from .paths import OFF, cache_root
 
 
 def bytecode_cache() -> None:

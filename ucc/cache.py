@@ -34,7 +34,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .boot import OFF as _OFF, cache_root
+from .paths import OFF as _OFF, cache_root
 
 ENV = "UCC_LOAD_CACHE"
 MAGIC = b"ucc-load-cache/1\n"

@@ -115,6 +115,14 @@ class SourceCache:
             return lines[lineno - 1]
         return None
 
+    def supply(self, path: str, lineno: int, text: str) -> None:
+        """Show ``text`` as line ``lineno`` of ``path`` where the file has no such line
+        (an object's embedded source, when the source file is gone)."""
+        if self.line(path, lineno) is None and lineno >= 1:
+            lines = self._text[path]
+            lines.extend([""] * (lineno - len(lines)))
+            lines[lineno - 1] = text
+
 
 SOURCES = SourceCache()
 

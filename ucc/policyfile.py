@@ -20,7 +20,7 @@ import os
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..atomic import write_json_atomic
+from .atomic import write_json_atomic
 
 FORMAT = "ucc-policy/1"
 FEATURES = ("theta", "theta_dot")

@@ -1,4 +1,5 @@
-"""Host side of the Q-learning circuit: Q-tables in and out of the VM as policies.
+"""Host side of the Q-learning circuit: Q-tables in and out of the VM as policies
+(``ucc run --save-policy`` / ``--policy``), training summaries and episode scores.
 
 A network names its Q-table with a ``policy`` section (docs/network.md)::
 
@@ -20,8 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .baseline.policy import FEATURES, Policy, PolicyError, read, write
-from .diag import error
+from ucc.policyfile import FEATURES, Policy, PolicyError, read, write
+from ucc.diag import error
+
+from . import initexpr
+from .program import resolve_register
 
 
 def _section(net, where: str) -> dict:
@@ -51,8 +55,6 @@ def _edges(net, pol: dict) -> list[list[float]]:
 
 def param_values(pop, name: str, net) -> list[int]:
     """Per-neuron values of a parameter of a population (from its init spec)."""
-    from vm import initexpr
-    from vm.program import resolve_register
     idx = resolve_register(pop.program, name, net.profile)
     init = pop.init.get(idx) if idx is not None else None
     if init is None:

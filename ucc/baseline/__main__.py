@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from .evaluate import evaluate
-from .policy import PolicyError, read, write, write_json_atomic
+from ..policyfile import PolicyError, read, write, write_json_atomic
 from .qlearn import Config, theta_dot_edges, train
 
 CONFIGS = {

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .policy import Policy
+from ..policyfile import Policy
 
 SOLVED_MEAN = 195.0
 

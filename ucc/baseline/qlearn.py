@@ -39,7 +39,7 @@ import numpy as np
 
 from ucc.fixedpoint.lcg import LCG, M as LCG_M, seeds_from
 
-from .policy import Policy
+from ..policyfile import Policy
 
 # ---------------------------------------------------------------- discretisation
 # 6 pole-angle bins x 12 angular-velocity bins; edges are numpy.digitize edges.

@@ -15,11 +15,10 @@ from pathlib import Path
 
 import click
 
-from .cli import UserError, guarded, read_source
-from .diag import Diagnostic, Span
+from ..diag import Diagnostic, Span
+from . import UserError, guarded, read_source
 
 ENVS = ("CartPole-v0", "CartPole-v1", "ucc/CartPole-v0", "ucc/CartPole-v1")
-EVAL_CODES = {"E0920": "not a ucc-policy/1 file (bad JSON, format, features, sizes, values)"}
 
 
 def policy_files(args) -> tuple[list[str], list[Diagnostic]]:
@@ -40,7 +39,7 @@ def policy_files(args) -> tuple[list[str], list[Diagnostic]]:
 
 def load_policy(path: str):
     """Read and validate one policy file; raises UserError with a diagnostic."""
-    from .baseline.policy import PolicyError, validate
+    from ..policyfile import PolicyError, validate
     text = read_source(path)                        # E0910: missing, folder, not UTF-8
     try:
         d = json.loads(text)
@@ -98,7 +97,7 @@ def eval_cmd(policies, trials, seed, env_id, diag_format):
             diags.extend(e.diagnostics)
     if diags:
         raise UserError(diags)
-    from .baseline.evaluate import evaluate
+    from ..baseline.evaluate import evaluate
     threshold = reward_threshold(env_id)
     text = diag_format == "text"
     if text:

@@ -1,4 +1,6 @@
-"""``ucc experiment``: the paper's grid of budgets x platforms (docs/experiment.md)."""
+"""``ucc experiment``, ``ucc report``, ``ucc render``: the paper's grid of budgets x
+platforms, its metrics, and episodes as GIFs (docs/experiment.md).  The work is done in
+:mod:`ucc.experiment` (runner, executors, report, render)."""
 from __future__ import annotations
 
 import os
@@ -8,12 +10,10 @@ from pathlib import Path
 
 import click
 
-from ucc.cli import fail, guarded
-
-from . import runner
-from .runner import ExperimentError, Params
-
-CODES = {"E0930": "bad experiment parameters or output folder"}
+from ..experiment import runner
+from ..experiment.runner import ExperimentError, Params
+from . import fail, guarded
+from .eval import ENVS, load_policy
 
 
 @click.command("experiment")
@@ -72,7 +72,7 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
             compiler()                                  # a C compiler, before any work
         client = None
         if executor == "dask":
-            from .executors import connect_dask
+            from ..experiment.executors import connect_dask
             client = connect_dask(scheduler)
         out = Path(out_dir)
         done_rows = runner.prepare(out, params)
@@ -99,7 +99,7 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
         return
     from tqdm import tqdm
     show = progress if progress is not None else sys.stderr.isatty()
-    from .executors import dask as dask_exec, local
+    from ..experiment.executors import dask as dask_exec, local
     stream = local(tasks, n_workers) if executor == "local" else dask_exec(tasks, client)
     rec = runner.Record(out / "agents.csv")
     t0 = time.perf_counter()
@@ -120,3 +120,60 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
             client.close()
     click.echo(f"done: {todo} agents in {time.perf_counter() - t0:.1f} s; "
                f"`ucc report {out}`", err=True)
+
+
+@click.command("report")
+@click.argument("folder", type=click.Path(file_okay=False))
+@click.option("--md", "md_path", default=None, help="Write the table here "
+              "(default FOLDER/report.md).")
+@click.option("--figure", "fig_path", default=None,
+              help="Write the Fig. 5-like PNG here (default FOLDER/figures/fig5.png).")
+@click.option("--no-figures", is_flag=True, help="Only the table.")
+@guarded
+def report_cmd(folder, md_path, fig_path, no_figures):
+    """The paper's metrics per platform and budget from FOLDER/agents.csv: a Markdown
+    table (stdout and FOLDER/report.md) beside the paper's numbers, and Fig. 5-like
+    PNG panels with 95% intervals."""
+    from ..experiment.report import report
+    try:
+        text = report(Path(folder), Path(md_path) if md_path else None,
+                      Path(fig_path) if fig_path else None, figures=not no_figures)
+    except ExperimentError as e:
+        raise fail("E0930", str(e)) from None
+    click.echo(text)
+
+
+@click.command("render")
+@click.argument("policy_path", metavar="POLICY.json")
+@click.option("-o", "--out", "out_path", required=True, help="The GIF to write.")
+@click.option("--env", "env_id", type=click.Choice(ENVS), default="CartPole-v0",
+              show_default=True, help="gymnasium's CartPole or the VM's ucc/CartPole.")
+@click.option("--random", "random_fraction", type=click.FloatRange(0.0, 1.0), default=0.0,
+              show_default=True, help="Fraction of actions replaced by random ones.")
+@click.option("--seed", type=click.IntRange(0, None), default=0, show_default=True,
+              help="Seeds the start state, ties and random actions.")
+@click.option("--max-steps", type=click.IntRange(1, None), default=None,
+              help="Stop after this many steps (default: the environment's limit).")
+@click.option("--fps", type=click.IntRange(1, 50), default=50, show_default=True)
+@click.option("--scale", type=click.FloatRange(0.1, 2.0), default=0.5, show_default=True,
+              help="Frame size relative to the environment's 600 x 400.")
+@guarded
+def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, fps, scale):
+    """Write an animated GIF of one episode of POLICY.json (greedy, ties at random)."""
+    from ..experiment.render import episode_frames, save_gif
+    policy = load_policy(policy_path)
+    out = Path(out_path)
+    if out.suffix.lower() != ".gif":
+        raise fail("E0911", f"-o {out_path}: the output must be a .gif file")
+    if not out.parent.exists() and str(out.parent):
+        raise fail("E0911", f"-o {out_path}: no such folder '{out.parent}'")
+    try:
+        import PIL  # noqa: F401
+    except ImportError:
+        raise fail("E0911", "ucc render needs pillow: pip install pillow") from None
+    frames, score = episode_frames(policy, env_id, seed, random_fraction, max_steps)
+    save_gif(frames, out, fps=fps, scale=scale,
+             label=f"{env_id}  random {random_fraction:g}  " if random_fraction else
+             f"{env_id}  ")
+    click.echo(f"{out}: {len(frames)} frames, score {score} ({env_id}, random actions "
+               f"{random_fraction:g}, seed {seed})")

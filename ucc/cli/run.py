@@ -1,4 +1,4 @@
-"""``ucc run NET.yaml``: run a network in the VM (registered by ucc/cli.py as ``run``).
+"""``ucc run NET.yaml``: run a network in the VM.
 
 Exit 0 on success; 1 on a bad network file or a run-time fault (overflow under
 --strict, a program over its cycle budget), with a diagnostic naming population,
@@ -14,14 +14,10 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ucc.diag import Diagnostic, Span, render_all
+from vm.faults import VMFault
 
-from .faults import VMFault
-
-# Hooks run after a successful run: fn(sim, net, options: dict, echo).  The Q-learning
-# issue registers its --save-policy writer here (the network names its Q-table with
-# ``policy: {connection: NAME}``, see docs/network.md).
-AFTER_RUN: list = []
+from ..diag import Diagnostic, Span, render_all
+from . import diag_format_option, guarded
 
 PROGRESS_MIN_UPDATES = 2_000_000      # show a progress bar when steps*agents*neurons exceeds
 
@@ -31,23 +27,15 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
     loc = ps.prog.obj.source_map[f.addr] if f.addr < len(ps.prog.obj.source_map) else None
     span = Span(loc.file, loc.line, loc.col) if loc else None
     if span is not None:
-        from ucc.diag import SOURCES
+        from ..diag import SOURCES
         text = ps.prog.obj.source_line(f.addr)
-        if text is not None and SOURCES.line(loc.file, loc.line) is None:
-            SOURCES._text.setdefault(loc.file, [""] * (loc.line - 1) + [text])
+        if text is not None:
+            SOURCES.supply(loc.file, loc.line, text)
     code = "E1501" if f.kind == "overflow" else "E1502"
     return Diagnostic("error", code,
                       f"run-time fault: {f.detail} in population '{f.pop}' neuron "
                       f"{f.neuron} (agent {f.agent}) at step {f.step}", span,
                       [f"program {ps.prog.path}, word {f.addr}: {f.where}"])
-
-
-def _guard(fn):
-    try:
-        from ucc.cli import guarded
-    except ImportError:      # pragma: no cover - ucc.cli always exists in the package
-        return fn
-    return guarded(fn)
 
 
 @click.command("run")
@@ -87,15 +75,15 @@ def _guard(fn):
               type=click.Path(dir_okay=False),
               help="Before the run, load this ucc-policy/1 Q-table into the network's "
                    "policy connection (for inference networks).")
-@click.option("--format", "diag_format", type=click.Choice(["text", "json"]),
-              default="text", show_default=True, help="How diagnostics are printed.")
-@_guard
+@diag_format_option
+@guarded
 def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_dir,
         progress, chip, save_policy, policy, diag_format):
     """Run the network NET.yaml in the VM and print a summary."""
-    from ucc.profile import load_profile
-    from .loader import load_network
-    from .sim import Simulation
+    from vm.loader import load_network
+    from vm.sim import Simulation
+
+    from ..profile import load_profile
 
     if steps is not None and updates is not None:
         raise click.UsageError("give --steps or --updates, not both")
@@ -121,10 +109,10 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
         raise _user(f"--engine {engine}: {e}") from None
     engine = sim.engine.name
     if policy is not None:
-        from ucc.qlearn import load_policy
+        from vm.policy import load_policy
         load_policy(sim, network, policy)
     if save_policy is not None:                    # diagnose now, not after a long run
-        from ucc.qlearn import check_target, export_policies
+        from vm.policy import check_target, export_policies
         export_policies(sim, network, {})
         check_target(save_policy, sim.agents)
     work = steps * sim.agents * network.neurons()
@@ -147,7 +135,7 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
         sys.exit(1)
     _summary(net, network, sim, steps, dt, out_dir, engine)
     if save_policy is not None:
-        from ucc.qlearn import export_policies, save_policies
+        from vm.policy import export_policies, save_policies
         meta = {"platform": "vm", "network": str(net), "engine": engine,
                 "turns_requested": steps // network.gating.period if network.gating
                 else None}
@@ -155,22 +143,20 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
         click.echo(f"wrote {len(names)} polic{'y' if len(names) == 1 else 'ies'}: "
                    + (names[0] if len(names) == 1 else f"{save_policy}/seed-*.json"))
     if network.policy and network.policy.get("rate"):
-        from ucc.qlearn import training_summary
+        from vm.policy import training_summary
         for line in training_summary(sim, network):
             click.echo(line)
         if save_policy is None:
             click.echo("(save the learned Q-tables with --save-policy P.json; judge them "
                        "with `ucc eval P.json`)")
     if network.policy and network.policy.get("score"):
-        from ucc.qlearn import episode_scores
+        from vm.policy import episode_scores
         for line in episode_scores(sim, network):
             click.echo(line)
-    for hook in AFTER_RUN:
-        hook(sim, network, {"out": out_dir}, click.echo)
 
 
 def _user(msg: str):
-    from ucc.diag import error
+    from ..diag import error
     return error("E1130", msg)
 
 
@@ -209,6 +195,3 @@ def _summary(path, network, sim, steps, dt, out_dir, engine) -> None:
             x for x, c in (("probes.npz", arrays), ("weights.npz", plastic),
                            ("summary.json", True)) if c))
 
-
-if __name__ == "__main__":      # pragma: no cover
-    run()

@@ -7,7 +7,7 @@
 """
 from __future__ import annotations
 
-from typing import Iterable, Iterator
+from typing import Iterator
 
 from .runner import ExperimentError, Task, run_task
 

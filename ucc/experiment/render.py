@@ -1,4 +1,5 @@
-"""``ucc render POLICY.json -o episode.gif``: an animated GIF of one greedy episode.
+"""An animated GIF of one greedy episode (``ucc render POLICY.json -o episode.gif``:
+:mod:`ucc.cli.experiment`).
 
 The frames are the environment's own ``rgb_array`` renders: gymnasium's (pygame) for
 ``CartPole-v0``/``-v1`` — drawn with :func:`ucc.envs.render.cartpole_frame` (the same
@@ -13,10 +14,7 @@ import warnings
 from bisect import bisect_right
 from pathlib import Path
 
-import click
 import numpy as np
-
-from ucc.cli import fail, guarded
 
 ENVS = ("CartPole-v0", "CartPole-v1", "ucc/CartPole-v0", "ucc/CartPole-v1")
 
@@ -82,39 +80,3 @@ def save_gif(frames, path: Path, fps: int = 50, scale: float = 0.5, label: str =
     imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:],
                  duration=max(20, int(round(1000 / fps))), loop=0, disposal=2)
     tmp.replace(path)
-
-
-@click.command("render")
-@click.argument("policy_path", metavar="POLICY.json")
-@click.option("-o", "--out", "out_path", required=True, help="The GIF to write.")
-@click.option("--env", "env_id", type=click.Choice(ENVS), default="CartPole-v0",
-              show_default=True, help="gymnasium's CartPole or the VM's ucc/CartPole.")
-@click.option("--random", "random_fraction", type=click.FloatRange(0.0, 1.0), default=0.0,
-              show_default=True, help="Fraction of actions replaced by random ones.")
-@click.option("--seed", type=click.IntRange(0, None), default=0, show_default=True,
-              help="Seeds the start state, ties and random actions.")
-@click.option("--max-steps", type=click.IntRange(1, None), default=None,
-              help="Stop after this many steps (default: the environment's limit).")
-@click.option("--fps", type=click.IntRange(1, 50), default=50, show_default=True)
-@click.option("--scale", type=click.FloatRange(0.1, 2.0), default=0.5, show_default=True,
-              help="Frame size relative to the environment's 600 x 400.")
-@guarded
-def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, fps, scale):
-    """Write an animated GIF of one episode of POLICY.json (greedy, ties at random)."""
-    from ucc.evalcmd import load_policy
-    policy = load_policy(policy_path)
-    out = Path(out_path)
-    if out.suffix.lower() != ".gif":
-        raise fail("E0911", f"-o {out_path}: the output must be a .gif file")
-    if not out.parent.exists() and str(out.parent):
-        raise fail("E0911", f"-o {out_path}: no such folder '{out.parent}'")
-    try:
-        import PIL  # noqa: F401
-    except ImportError:
-        raise fail("E0911", "ucc render needs pillow: pip install pillow") from None
-    frames, score = episode_frames(policy, env_id, seed, random_fraction, max_steps)
-    save_gif(frames, out, fps=fps, scale=scale,
-             label=f"{env_id}  random {random_fraction:g}  " if random_fraction else
-             f"{env_id}  ")
-    click.echo(f"{out}: {len(frames)} frames, score {score} ({env_id}, random actions "
-               f"{random_fraction:g}, seed {seed})")

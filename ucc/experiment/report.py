@@ -1,4 +1,5 @@
-"""``ucc report DIR``: the paper's metrics from ``DIR/agents.csv`` alone.
+"""The paper's metrics from ``DIR/agents.csv`` alone (``ucc report DIR``, the command in
+:mod:`ucc.cli.experiment`).
 
 Per platform and budget (the random policy is the 0-update point of both platforms):
 
@@ -19,10 +20,7 @@ import math
 import zlib
 from pathlib import Path
 
-import click
 import numpy as np
-
-from ucc.cli import fail, guarded
 
 from .runner import ExperimentError, read_rows
 
@@ -214,23 +212,3 @@ def report(folder: Path, md_path: Path | None = None, fig_path: Path | None = No
     if figures:
         figure(summary, fig_path or folder / "figures" / "fig5.png")
     return text
-
-
-@click.command("report")
-@click.argument("folder", type=click.Path(file_okay=False))
-@click.option("--md", "md_path", default=None, help="Write the table here "
-              "(default FOLDER/report.md).")
-@click.option("--figure", "fig_path", default=None,
-              help="Write the Fig. 5-like PNG here (default FOLDER/figures/fig5.png).")
-@click.option("--no-figures", is_flag=True, help="Only the table.")
-@guarded
-def report_cmd(folder, md_path, fig_path, no_figures):
-    """The paper's metrics per platform and budget from FOLDER/agents.csv: a Markdown
-    table (stdout and FOLDER/report.md) beside the paper's numbers, and Fig. 5-like
-    PNG panels with 95% intervals."""
-    try:
-        text = report(Path(folder), Path(md_path) if md_path else None,
-                      Path(fig_path) if fig_path else None, figures=not no_figures)
-    except ExperimentError as e:
-        raise fail("E0930", str(e)) from None
-    click.echo(text)

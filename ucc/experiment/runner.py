@@ -193,7 +193,7 @@ def prepare(out: Path, params: Params) -> list[dict]:
         raise ExperimentError(f"--out {out}: has an agents.csv but no experiment.json; "
                               f"choose another --out")
     else:
-        from ucc.baseline.policy import write_json_atomic
+        from ucc.policyfile import write_json_atomic
         write_json_atomic(meta_path, want)
     rows = read_rows(csv_path, repair=True)
     return rows
@@ -254,7 +254,7 @@ def run_task(task: Task) -> list[dict]:
     if task.threads > 0:
         os.environ["UCC_THREADS"] = str(task.threads)
     from ucc.baseline.evaluate import evaluate
-    from ucc.baseline.policy import write
+    from ucc.policyfile import write
     out = Path(task.out)
     folder = out / "policies" / task.platform / str(task.budget)
     folder.mkdir(parents=True, exist_ok=True)
@@ -284,7 +284,7 @@ def run_task(task: Task) -> list[dict]:
 
 def random_policy(seed: int):
     """All-equal Q-values: greedy play breaks every tie at random (a uniform policy)."""
-    from ucc.baseline.policy import N_STATES, Policy
+    from ucc.policyfile import N_STATES, Policy
     from ucc.baseline.qlearn import DEFAULT_THETA_DOT_EDGES, DEFAULT_THETA_EDGES
     return Policy(edges=[list(DEFAULT_THETA_EDGES), list(DEFAULT_THETA_DOT_EDGES)],
                   q=[[0] * N_STATES, [0] * N_STATES],
@@ -295,7 +295,7 @@ def random_policy(seed: int):
 def _train_vm(task: Task):
     from vm.loader import load_network
     from vm.sim import Simulation
-    from ucc.qlearn import export_policies
+    from vm.policy import export_policies
     net = load_network(task.network)
     sim = Simulation(net, agents=len(task.seeds), seed=task.seeds[0], engine="auto")
     sim.run(task.budget * net.gating.period)

@@ -1,7 +1,8 @@
 """ucc lint: instruction-level warnings over a lowered program or an object.
 
-One check per module; each module has ``CODES`` (stable code -> summary, documented
-in ``docs/diagnostics.md``) and ``check(unit)`` yielding warnings.  Because the checks
+One check per module; each module has ``CODES`` (stable code -> summary: the codes the
+registry :mod:`ucc.codes` lists for that module, documented in ``docs/diagnostics.md``)
+and ``check(unit)`` yielding warnings.  Because the checks
 run on instructions, they apply equally to raw and structured code.
 
 A warning is silenced by a comment ``// lint: allow W0401`` (codes separated by

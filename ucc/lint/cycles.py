@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from ..analysis.cycles import worst_case_cycles
 from ..analysis.unit import Unit
+from ..codes import emitted_by
 
-CODES = {"W0501": "worst-case cycles per step exceed the profile's cycle budget"}
+CODES = emitted_by(__name__)        # W0501: summaries in ucc/codes.py
 
 
 def check(unit: Unit):

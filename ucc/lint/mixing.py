@@ -8,8 +8,9 @@ consistently: pick one.
 from __future__ import annotations
 
 from ..analysis.unit import Op, Unit, forward
+from ..codes import emitted_by
 
-CODES = {"W0402": "saturating and wrapping arithmetic mixed on one value"}
+CODES = emitted_by(__name__)        # W0402: summaries in ucc/codes.py
 
 SAT = frozenset({"adds", "subs", "addsi"})
 WRAP = frozenset({"add", "sub", "addi", "neg"})

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from ..analysis.intervals import analyze
 from ..analysis.unit import Unit
+from ..codes import emitted_by
 
-CODES = {"W0401": "possible overflow: result may exceed the destination's range",
-         "W0403": "a value outside a state register's declared range may be stored in it"}
+CODES = emitted_by(__name__)        # W0401, W0403: summaries in ucc/codes.py
 
 
 def check(unit: Unit):

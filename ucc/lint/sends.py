@@ -3,8 +3,9 @@ from __future__ import annotations
 
 from ..isa.table import SEND
 from ..analysis.unit import Op, Unit, forward
+from ..codes import emitted_by
 
-CODES = {"W0601": "output port sent twice on one path through a time step"}
+CODES = emitted_by(__name__)        # W0601: summaries in ucc/codes.py
 
 
 def check(unit: Unit):

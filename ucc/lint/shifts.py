@@ -5,11 +5,9 @@ from __future__ import annotations
 from ..isa.table import G_SHIFT
 from ..analysis.intervals import analyze
 from ..analysis.unit import Unit
+from ..codes import emitted_by
 
-CODES = {
-    "W0301": "signed right shift of a possibly negative value without chosen rounding",
-    "W0302": "shift by the state width or more",
-}
+CODES = emitted_by(__name__)        # W0301, W0302: summaries in ucc/codes.py
 
 
 def check(unit: Unit):

@@ -3,8 +3,9 @@ is written on some path through this time step's program."""
 from __future__ import annotations
 
 from ..analysis.unit import Op, Unit, forward
+from ..codes import emitted_by
 
-CODES = {"W0201": "temporary register read before it is written on some path"}
+CODES = emitted_by(__name__)        # W0201: summaries in ucc/codes.py
 
 
 def check(unit: Unit):

@@ -4,13 +4,9 @@ from __future__ import annotations
 
 from ..isa.table import READ, SEND
 from ..analysis.unit import Unit
+from ..codes import emitted_by
 
-CODES = {
-    "W0101": "input port is never read",
-    "W0102": "state register is never used",
-    "W0103": "parameter is never read",
-    "W0104": "output port is never sent on",
-}
+CODES = emitted_by(__name__)        # W0101, W0102, W0103, W0104: summaries in ucc/codes.py
 
 
 def check(unit: Unit):

@@ -1,0 +1,42 @@
+"""``ucc disasm OBJ.ucx``: an object back to .uc source."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..profile import Profile, load_profile
+from . import diag_format_option, fail, guarded, load_chip, write_output
+
+
+def _object_chip(obj, where: str) -> Profile:
+    """The profile an object names: a built-in one only (the object file's text is not
+    a path to open; a profile file comes through --chip)."""
+    from ..profile import builtin_profiles
+    known = builtin_profiles()
+    if obj.profile not in known:
+        raise fail("E0912", f"{where}: the object names chip profile {obj.profile!r}, "
+                            f"which is not built in ({', '.join(known)}); pass --chip FILE "
+                            "for a profile file")
+    return load_profile(obj.profile)
+
+
+@click.command()
+@click.argument("obj_path", metavar="OBJ.ucx")
+@click.option("-o", "--output", metavar="OUT.uc", default="-",
+              help="Write the source here ('-' = stdout, the default).")
+@click.option("--chip", metavar="FILE_OR_NAME", default=None,
+              help="Chip profile to decode with. Default: the profile the object names.")
+@click.option("-a", "--annotate", is_flag=True,
+              help="Add each word's source file:line and text as a comment.")
+@diag_format_option
+@guarded
+def disasm(obj_path, output, chip, annotate, diag_format):
+    """Disassemble an object into .uc source that compiles back to identical words."""
+    from ..backend.disasm import disassemble
+    from ..backend.objfile import load
+    if Path(obj_path).is_dir():
+        raise fail("E0910", f"{obj_path}: is a directory, not an object file")
+    obj = load(obj_path)
+    profile = load_chip(chip) if chip else _object_chip(obj, obj_path)
+    write_output(output, disassemble(obj, profile, obj_path, annotate=annotate))
