@@ -1,20 +1,36 @@
-"""Shared pytest options: ``--update-golden`` rewrites golden CLI outputs.
+"""The suite's shared fixtures and options (tests/README.md).
+
+* ``engine``: every engine of the VM's registry (``vm.engines.ENGINES``), one test each;
+  an engine that needs a C or C++ compiler (``vm.engines.NEEDS_COMPILER``) is skipped,
+  with the reason, where none works.
+* ``--update-golden`` rewrites the outputs of the golden transcripts (tests/golden/).
 
 The session's start-up cache (``UCC_LOAD_CACHE``, ucc/cache.py) is a temporary directory."""
 from __future__ import annotations
 
 import os
 import shutil
-import sys
 import tempfile
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent / "cli"))
+import pytest
+
+from tests.support import engines
 
 
 def pytest_addoption(parser):
     parser.addoption("--update-golden", action="store_true", default=False,
-                     help="rewrite tests/golden/* from the current outputs")
+                     help="rewrite the outputs of tests/golden/*.txt (each file keeps "
+                          "its command line)")
+
+
+@pytest.fixture(params=engines.NAMES)
+def engine(request) -> str:
+    """An engine's name: the test runs once on every engine of vm.engines.ENGINES."""
+    name = request.param
+    why = engines.unavailable(name)
+    if why is not None:
+        pytest.skip(f"engine {name!r} needs a C/C++ compiler, and none works here: {why}")
+    return name
 
 
 def pytest_configure(config):

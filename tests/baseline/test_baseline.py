@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from ucc.baseline import policy as pol
+from ucc import policyfile as pol
 from ucc.baseline.evaluate import evaluate
 from ucc.baseline.qlearn import (DEFAULT_THETA_DOT_EDGES, DEFAULT_THETA_EDGES, Config,
                                  rate, state_index, train)

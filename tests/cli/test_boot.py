@@ -24,8 +24,8 @@ def test_console_script_keeps_bytecode_in_the_cache(tmp_path):
     code = "import sys; sys.argv = ['ucc', '--help']; from ucc.boot import main; main()"
     r = _run(tmp_path, "-c", code)
     assert "Usage" in r.stdout
-    names = _pycs(tmp_path)
-    assert any(n.startswith("cli.") for n in names), names
+    pycs = [p.relative_to(tmp_path).as_posix() for p in (tmp_path / "pyc").rglob("*.pyc")]
+    assert any("/ucc/cli/__init__." in p for p in pycs), pycs
 
 
 def test_python_m_ucc_cli_keeps_bytecode_in_the_cache(tmp_path):

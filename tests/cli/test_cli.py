@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from golden import ROOT, run_cli
+from tests.support.golden import ROOT, run_cli
 from ucc.backend.assemble import assemble
 from ucc.backend.objfile import save
 from ucc.ir import LoweredProgram, MInstr, Port, Register
@@ -118,7 +118,7 @@ def test_new_refuses_bad_names_and_overwrites(tmp_path):
     assert "neuron n" in f.read_text()
 
 
-def test_lazy_commands_register_and_missing_modules_are_skipped(monkeypatch):
+def test_lazy_commands_register(monkeypatch):
     import sys
     import types
 
@@ -134,12 +134,34 @@ def test_lazy_commands_register_and_missing_modules_are_skipped(monkeypatch):
         click.echo("hello")
     mod.hello = hello
     monkeypatch.setitem(sys.modules, "fake_ucc_ext", mod)
-    monkeypatch.setitem(cli.LAZY_COMMANDS, "hello", "fake_ucc_ext:hello")
-    monkeypatch.setitem(cli.LAZY_COMMANDS, "ghost", "no_such_pkg.cli:ghost")
+    monkeypatch.setitem(cli.COMMANDS, "hello", "fake_ucc_ext:hello")
     r = run_cli(["--help"])
-    assert "hello" in r.stdout and "ghost" not in r.stdout
+    assert "hello" in r.stdout
     assert run_cli(["hello"]).stdout == "hello\n"
-    assert run_cli(["ghost"]).exit_code == 2
+
+
+def test_every_command_is_a_click_command_of_its_name():
+    import click
+
+    from ucc.cli import COMMANDS, main
+    ctx = click.Context(main)
+    for name, spec in COMMANDS.items():
+        assert spec.startswith("ucc.cli."), spec
+        cmd = main.get_command(ctx, name)
+        assert isinstance(cmd, click.Command) and cmd.name == name, spec
+
+
+def test_the_group_imports_no_numpy_nor_vm():
+    """Start-up: `ucc run` on one agent is dominated by it; the group and a compiler
+    command load neither numpy nor the VM."""
+    import subprocess
+    import sys
+    code = ("import sys, ucc.cli, ucc.cli.compile, ucc.cli.explain; "
+            "print(sorted(m for m in sys.modules if m == 'numpy' or m == 'vm' "
+            "or m.startswith('vm.')))")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                       text=True, check=True)
+    assert r.stdout.strip() == "[]"
 
 
 def test_new_program_compiles_and_lints_clean(tmp_path):
@@ -202,8 +224,9 @@ def test_explain():
     assert r.exit_code == 1 and "E0915" in r.stderr
 
 
-def test_every_lint_and_cli_code_is_explained():
-    from ucc.cli import CLI_CODES
-    from ucc.lint import CODES
-    for code in list(CODES) + list(CLI_CODES):
-        assert run_cli(["explain", code]).exit_code == 0, code
+def test_every_registered_code_is_explained():
+    from ucc.codes import CODES
+    for code in CODES:
+        r = run_cli(["explain", code])
+        assert r.exit_code == 0, (code, r.output)
+        assert r.stdout.startswith((f"{code}: ", f"### {code}")), (code, r.output)

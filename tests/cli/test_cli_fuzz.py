@@ -5,7 +5,7 @@ import json
 
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from golden import run_cli
+from tests.support.golden import run_cli
 from ucc.backend.assemble import assemble
 from ucc.ir import LoweredProgram, MInstr, Port, Register
 from ucc.profile import default_profile
@@ -106,13 +106,12 @@ def test_paths_named_inside_an_object_are_not_opened_blindly(tmp_path):
     assert r.returncode == 1 and "not a regular file" in r.stderr, r.stderr
 
 
-def test_the_vm_refuses_an_object_with_an_index_outside_the_profile(tmp_path):
+def test_the_vm_refuses_an_object_with_an_index_outside_the_profile(tmp_path, engine):
     # 'ucc run' indexed the register file by the object's index (E0999 IndexError)
     d = copy.deepcopy(BASE)
     d["registers"][1]["index"] = 99
     (tmp_path / "p.ucx").write_text(json.dumps(d))
     (tmp_path / "n.yaml").write_text("steps: 2\npopulations:\n  A:\n    program: p.ucx\n"
                                      "    size: 2\nconnections: []\n")
-    for engine in ("reference", "lanes"):
-        r = _ucc("run", "n.yaml", "--agents", "2", "--engine", engine, cwd=tmp_path)
-        assert r.returncode == 1 and "E0904" in r.stderr and "p.ucx" in r.stderr, r.stderr
+    r = _ucc("run", "n.yaml", "--agents", "2", "--engine", engine, cwd=tmp_path)
+    assert r.returncode == 1 and "E0904" in r.stderr and "p.ucx" in r.stderr, r.stderr

@@ -1,42 +1,26 @@
-"""Golden CLI outputs: --help of every command, listings, diagnostics of bad inputs.
-Rewrite with ``pytest --update-golden`` after an intended change."""
+"""Golden transcripts of the ``ucc`` command: every file of tests/golden/ names its
+command line and holds its expected exit status, stdout and stderr (the format:
+tests/support/golden.py).  ``--help`` of every command, listings, diagnostics of bad
+inputs.  Rewrite the outputs with ``pytest --update-golden`` after an intended change."""
+import click
 import pytest
 
-from golden import run_golden
+from tests.support.golden import argv_of, command_line, goldens, run_golden
 
-HELP = ["compile", "lint", "disasm", "new", "isa", "explain"]
-
-
-@pytest.mark.parametrize("cmd", HELP)
-def test_help(request, cmd):
-    run_golden(request, f"help_{cmd}", [cmd, "--help"])
+GOLDENS = goldens()
 
 
-def test_main_help_lists_core_commands(request):
-    from golden import run_cli
-    out = run_cli(["--help"]).stdout
-    for cmd in HELP:
-        assert f"  {cmd} " in out
+@pytest.mark.parametrize("path", GOLDENS, ids=[p.stem for p in GOLDENS])
+def test_golden(request, path):
+    run_golden(request, path)
 
 
-CASES = {
-    "listing_relay": ["compile", "programs/relay.uc", "-f", "listing"],
-    "listing_gate": ["compile", "programs/gate.uc", "-f", "listing"],
-    "listing_ratio": ["compile", "programs/examples/ratio.uc", "-f", "listing"],
-    "words_gate": ["compile", "programs/gate.uc", "-f", "words"],
-    "lint_warnings": ["lint", "tests/cli/inputs/warn_lint.uc"],
-    "lint_warnings_json": ["lint", "tests/cli/inputs/warn_lint.uc", "--format", "json"],
-    "lint_werror": ["lint", "--werror", "tests/cli/inputs/warn_lint.uc"],
-    "err_syntax": ["compile", "tests/cli/inputs/err_syntax.uc", "-o", "-"],
-    "err_division": ["compile", "tests/cli/inputs/err_division.uc", "-o", "-"],
-    "err_unknown_name": ["lint", "tests/cli/inputs/err_unknown_name.uc"],
-    "err_missing_file": ["compile", "tests/cli/inputs/no_such_file.uc"],
-    "err_directory": ["compile", "tests/cli/inputs"],
-    "err_bad_chip": ["compile", "programs/gate.uc", "--chip", "loihi3"],
-}
-
-
-@pytest.mark.parametrize("name", CASES)
-def test_golden(request, name):
-    pytest.importorskip("ucc.frontend")
-    run_golden(request, name, CASES[name])
+def test_every_command_has_a_help_golden():
+    from ucc.cli import main
+    commands = main.list_commands(click.Context(main))
+    assert commands, "ucc lists no command"
+    helps = {tuple(argv_of(command_line(p))) for p in GOLDENS}
+    missing = [c for c in [None, *commands]
+               if ((c,) if c else ()) + ("--help",) not in helps]
+    assert not missing, ("no tests/golden/*.txt runs 'ucc [COMMAND] --help' for: "
+                         + ", ".join(c or "(ucc itself)" for c in missing))

@@ -5,7 +5,7 @@ import re
 
 import pytest
 
-from golden import ROOT
+from tests.support.golden import ROOT
 from ucc.lint import CODES, lint_program
 from ucc.profile import default_profile
 
@@ -35,7 +35,7 @@ def test_every_code_has_a_case():
 
 def test_documented_lint_example_is_current():
     """The warning shown in docs/diagnostics.md is what lint prints today."""
-    from golden import run_cli
+    from tests.support.golden import run_cli
     doc = (ROOT / "docs" / "diagnostics.md").read_text(encoding="utf-8")
     shown = [line for line in doc.splitlines() if line.startswith("warning[W")]
     assert shown

@@ -2,7 +2,7 @@
 through the ISA table, executed with the table's semantics and policies)."""
 import pytest
 
-from golden import ROOT
+from tests.support.golden import ROOT
 from ucc.backend.disasm import decode_all
 from ucc.isa.kernels import Scalar
 from ucc.isa.table import ALU, BRANCH, END, JUMP, READ, SEND

@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from golden import ROOT
+from tests.support.golden import ROOT
 from ucc.backend.disasm import disassemble
 from ucc.diag import SOURCES
 from ucc.lint import lint_program

@@ -13,7 +13,7 @@ import shlex
 import pytest
 from click.testing import CliRunner
 
-from golden import ROOT
+from tests.support.golden import ROOT
 from ucc.cli import main
 
 pytest.importorskip("ucc.frontend")

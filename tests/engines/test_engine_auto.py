@@ -3,21 +3,15 @@ learning, compiled otherwise, and a compiler that fails is a fallback, never a
 traceback."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 
 import vm.engines.compiled as C
 import vm.engines.lanes as LN
+from tests.support.vmbuild import ROOT, lanes_available
 from vm import Simulation, load_network
 from vm.engines.compiled import CompilerUnavailable, compiler
 from vm.sim import LANES_MIN_AGENTS, auto_engines
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "vm"))
-from vmbuild import lanes_available  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[2]
 NET = ROOT / "programs" / "ring_relay.yaml"
 
 try:

@@ -2,22 +2,17 @@
 'rdin rX, gate; bz rX, <end>' or 'rdin rX, gate; bnz rX, L; end' (what
 ``if gate == 0 { end }`` lowers to) costs one test per neuron while its gate is zero,
 and its only effect then is rX = 0.  Checked against the reference with some agents
-and neurons gated on and others off, from registers that are not zero."""
+and neurons gated on and others off, from registers that are not zero (on every engine:
+the others must agree too)."""
 from __future__ import annotations
-
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-
-import test_vm_diff as D  # noqa: E402
-import vmbuild  # noqa: E402
-from vm.codegen.cgen import gate_prefix  # noqa: E402
-from vmbuild import P, add_pop, network, obj  # noqa: E402
+from tests.support import diff as D
+from tests.support import vmbuild
+from tests.support.vmbuild import P, add_pop, network, obj
+from vm.codegen.cgen import gate_prefix
 
 # r0 = gate; a neuron let through adds its input to r1 and sends it
 BODY = [("rdin", 2, 1), ("add", 1, 1, 2), ("send", 1, 0), ("end",)]
@@ -25,7 +20,6 @@ FORMS = {
     "bz": [("rdin", 0, 0), ("bz", 0, "out"), *BODY, "out:", ("end",)],
     "bnz-end": [("rdin", 0, 0), ("bnz", 0, "go"), ("end",), "go:", *BODY],
 }
-ENGINES = ["compiled"] + (["lanes"] if vmbuild.lanes_available() else [])
 
 
 def _net(form):
@@ -42,7 +36,6 @@ def test_the_gate_check_is_recognised(form):
     assert gate_prefix(net.populations["X"].program.ops, P) == (0, 0)
 
 
-@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("form", FORMS)
 def test_gated_off_neurons_agree_with_reference(form, engine):
     agents = 19

@@ -8,26 +8,18 @@ a block diverge."""
 from __future__ import annotations
 
 import os
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-sys.path.insert(0, str(ROOT / "tests" / "conformance"))
-sys.path.insert(0, str(ROOT / "tests" / "engines"))
-
-from vm.codegen.lanes import LB  # noqa: E402
-from ucc.isa.table import MNEMONICS  # noqa: E402
-from vm import Simulation, VMFault, load_network  # noqa: E402
-
-import test_vm_diff as D  # noqa: E402
-import vmbuild  # noqa: E402
-from vmbuild import P, add_pop, network, obj  # noqa: E402
+from tests.support import conformance as T
+from tests.support import diff as D
+from tests.support import vmbuild
+from tests.support.vmbuild import ROOT, P
+from vm import Simulation, VMFault, load_network
+from vm.codegen.lanes import LB
 
 LO, HI = P.state_range
 AGENTS = [1, 3, LB, LB + 1, 2 * LB + 1]          # one block, partial, several blocks
@@ -161,11 +153,8 @@ def test_non_strict_overflow_counts_agree():
 
 
 # ------------------------------------------------------------------ the networks
-@pytest.mark.parametrize("name", vmbuild.NETWORKS)
-def test_network_agrees_with_reference(name):
-    D.assert_same(*vmbuild.run_network(name, "lanes", agents=3))
-
-
+# (every network of programs/ vs reference, 3 agents: tests/vm/test_vm_diff.py, on every
+# engine)
 @pytest.fixture(scope="module")
 def qlearn():
     return load_network(str(ROOT / "programs" / "qlearn.yaml"))
@@ -236,12 +225,6 @@ def as_lanes(monkeypatch, module):
     return module
 
 
-def test_host_interface_between_steps(monkeypatch):
-    # the compiled engine's test: inject, set between single steps (3 agents, vs reference)
-    import test_compiled
-    as_lanes(monkeypatch, test_compiled).test_host_interface_between_steps()
-
-
 def test_per_agent_host_writes_between_calls():
     net = load_network(str(ROOT / "programs" / "ring_relay.yaml"))
     agents = 2 * LB + 1
@@ -292,34 +275,18 @@ def test_idle_skipping_is_exact():
 
 
 # ------------------------------------------------------------------ conformance cases
-CONF = ROOT / "tests" / "conformance"
-# case k of every opcode in network k (one population per opcode, one compile each: the
-# C++ of one network of all 3 x 54 cases takes over a minute to compile); the first case
-# by default, the first three with UCC_CONFORMANCE_ALL=1
+# (one agent: tests/conformance on every engine).  Case k of every opcode in network k
+# (one population per opcode, one compile each: the C++ of one network of all 3 x 54
+# cases takes over a minute to compile); the first case by default, the first three
+# with UCC_CONFORMANCE_ALL=1
 CASES = range(3 if os.environ.get("UCC_CONFORMANCE_ALL") else 1)
 
 
-def conformance_net(k):
-    import test_conformance as T
-    net = network()
-    todo = []
-    for mn in MNEMONICS:
-        cases = T.load(mn)["cases"]
-        if k < len(cases):
-            c = cases[k]
-            name = f"{mn}_{k}"
-            body = [tuple(ins) for ins in c["program"]]
-            add_pop(net, name, obj(name, body, inputs=T.PORTS_IN, outputs=T.PORTS_OUT), 1)
-            todo.append((name, mn, k, c))
-    return T, net, todo
-
-
-@pytest.mark.skipif(not (CONF / "add.json").exists(), reason="no conformance data")
+@pytest.mark.skipif(not (T.CONF / "add.json").exists(), reason="no conformance data")
 @pytest.mark.parametrize("k", CASES)
-def test_conformance_cases(k):
-    T, net, todo = conformance_net(k)
-    T.run_and_check(Simulation(net, engine="lanes"), todo)
-    # the same cases in every lane of a partial second block, vs the reference
+def test_conformance_cases_in_every_lane(k):
+    # the cases in every lane of a partial second block, vs the reference
+    net, todo = T.case_network(k)
     sims = [Simulation(net, agents=LB + 3, engine=e) for e in ("reference", "lanes")]
     for sim in sims:
         T.load_cases(sim, todo)
@@ -334,7 +301,7 @@ def test_conformance_cases(k):
 def test_user_names_never_reach_the_cpp_source(monkeypatch):
     # the compiled engine's test (hostile population, port, register, connection and file
     # names; none may appear in the source; then the run agrees with the reference)
-    import test_compiled
+    from tests.engines import test_compiled
     as_lanes(monkeypatch, test_compiled).test_user_names_never_reach_the_c_source()
 
 

@@ -3,19 +3,13 @@ back to back to one target (an 'if' with '&&') are tested at once.  Lanes diverg
 every condition; a label inside the run, or cycle tracking, keeps the branches apart."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-
-import test_vm_diff as D  # noqa: E402
-import vmbuild  # noqa: E402
-from vm.codegen.lanes import branch_chains  # noqa: E402
-from vmbuild import add_pop, network, obj, program  # noqa: E402
+from tests.support import diff as D
+from tests.support import vmbuild
+from tests.support.vmbuild import add_pop, network, obj, program
+from vm.codegen.lanes import branch_chains
 
 if not vmbuild.lanes_available():            # pragma: no cover
     pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)

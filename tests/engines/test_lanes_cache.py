@@ -5,23 +5,17 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-
-from vm.codegen import lanes as cgen_lanes  # noqa: E402
-from vm import Simulation, load_network  # noqa: E402
-from vm.spec import Inject  # noqa: E402
-from vm.state import State  # noqa: E402
-
-import test_vm_diff as D  # noqa: E402
-import vmbuild  # noqa: E402
-from vmbuild import add_pop, connect, network, obj  # noqa: E402
+from tests.support import diff as D
+from tests.support import vmbuild
+from tests.support.vmbuild import ROOT, add_pop, connect, network, obj
+from vm import Simulation, load_network
+from vm.codegen import lanes as cgen_lanes
+from vm.spec import Inject
+from vm.state import State
 
 if not vmbuild.lanes_available():            # pragma: no cover
     pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)

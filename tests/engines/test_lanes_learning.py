@@ -4,25 +4,16 @@ has x0 (skipped on all-zero x0 columns), the re-application that decides a synap
 change flag, and stochastic rounding, with sparse per-agent spikes and traces."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-
-import test_vm_diff as D  # noqa: E402
-from vmbuild import lanes_available  # noqa: E402
+from tests.support import diff as D
+from tests.support.diff import TRACE_PROG as PROG
+from tests.support.diff import final_states
+from tests.support.vmbuild import lanes_available
 
 if not lanes_available():                    # pragma: no cover
     pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)
-
-# r1 <- input a; a neuron with a non-zero input spikes on q (x0 of the plastic
-# connection) and sets its trace y1 to the input; the last register differs per agent
-PROG = [("rdin", 1, 0), ("add", 1, 1, 5), ("bz", 1, 5), ("send", 1, 1), ("trace", 1, 1),
-        ("end",)]
 
 RULES = [
     ("dt = 2*u0*y1 - u0*t", "dw = 2^-1*x0*t", "nearest"),           # the paper's
@@ -34,25 +25,6 @@ RULES = [
     ("dt = x0*y1 - 2^-2*t", "dw = 3*2^-2*x0*y1 + 2^-3*x0*w", "stochastic"),
     ("dt = 2^-1*x0", "dw = x0*t - 2^-3*w", "stochastic"),
 ]
-
-
-def final_states(net, engines, agents, chunks, value):
-    """Each engine: inject once, then run the chunks (each one call: the skip memos of
-    the C engines live through a call), snapshots after every chunk."""
-    from vm import Simulation, VMFault
-    out = []
-    for engine in engines:
-        sim = Simulation(net, agents=agents, seed=3, engine=engine)
-        sim.inject("X", "a", value)
-        snaps, fault = [], None
-        try:
-            for n in chunks:
-                sim.run(n)
-                snaps.append(sim.snapshot())
-        except VMFault as f:          # the state after a fault is unspecified: key only
-            fault, snaps = f.key(), snaps[:0]
-        out.append((snaps, fault))
-    return out
 
 
 @pytest.mark.parametrize("rule", RULES, ids=[f"{r[1]}-{r[2]}" for r in RULES])

@@ -5,22 +5,16 @@ lanes, several sends per run, host writes of the sent buffers between calls), wi
 without learning, against the reference over many steps per call."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-sys.path.insert(0, str(ROOT / "tests" / "engines"))
-
-import test_vm_diff as D  # noqa: E402
-from test_lanes_learning import PROG, final_states  # noqa: E402
-from vm.codegen.plan import SPIKE_LIST_MIN  # noqa: E402
-from vmbuild import lanes_available  # noqa: E402
+from tests.support import diff as D
+from tests.support.diff import TRACE_PROG as PROG
+from tests.support.diff import final_states
+from tests.support.vmbuild import lanes_available
+from vm.codegen.plan import SPIKE_LIST_MIN
 
 if not lanes_available():                    # pragma: no cover
     pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)

@@ -4,18 +4,12 @@ ports, output ports (payload where sent), over partial blocks, in chunks, and up
 fault."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-
-import test_vm_diff as D  # noqa: E402
-from vm import Simulation, VMFault, load_network  # noqa: E402
-from vmbuild import lanes_available  # noqa: E402
+from tests.support import diff as D
+from tests.support.vmbuild import ROOT, lanes_available
+from vm import Simulation, VMFault, load_network
 
 if not lanes_available():                    # pragma: no cover
     pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)

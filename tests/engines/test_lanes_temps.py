@@ -3,19 +3,12 @@ every path writes before reading them.  Idle skipping relies on it, so it is che
 hand-made programs and, by brute force over every path, on random ones."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 from hypothesis import given, settings
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-
-from vm.codegen.cgen import written_before_read  # noqa: E402
-from ucc.isa.table import ALU, BRANCH, END, JUMP, READ  # noqa: E402
-from vmbuild import obj, program  # noqa: E402
-
-import test_vm_diff as D  # noqa: E402
+from tests.support import diff as D
+from tests.support.vmbuild import obj, program
+from ucc.isa.table import ALU, BRANCH, END, JUMP, READ
+from vm.codegen.cgen import written_before_read
 
 
 def ops_of(body):

@@ -4,26 +4,20 @@ lanes cannot (host writes).  The random-program tests of test_lanes.py run on in
 lanes, with wide accumulators (random payloads into a fan-in of three)."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tests" / "vm"))
-
-from vm.codegen import width as LW  # noqa: E402
-from ucc.isa.encoding import operand_range  # noqa: E402
-from ucc.isa.kernels import Scalar  # noqa: E402
-from ucc.isa.table import ALU, INSTRUCTIONS  # noqa: E402
-from vm import Simulation, load_network  # noqa: E402
-from vm.state import State  # noqa: E402
-
-import test_vm_diff as D  # noqa: E402
-import vmbuild  # noqa: E402
-from vmbuild import P, add_pop, connect, network, obj  # noqa: E402
+from tests.support import diff as D
+from tests.support import vmbuild
+from tests.support.vmbuild import ROOT, P, add_pop, connect, network, obj
+from ucc.isa.encoding import operand_range
+from ucc.isa.kernels import Magnitude, Scalar
+from ucc.isa.table import ALU, INSTRUCTIONS
+from vm import Simulation, load_network
+from vm.codegen import width as LW
+from vm.state import State
 
 if not vmbuild.lanes_available():            # pragma: no cover
     pytest.skip("no C++ compiler for the lanes engine", allow_module_level=True)
@@ -31,7 +25,6 @@ if not vmbuild.lanes_available():            # pragma: no cover
 LO, HI = P.state_range
 A = 1 << (P.state_bits - 1)
 CORNERS = [LO, LO + 1, -1, 0, 1, HI - 1, HI]
-ALWAYS_WIDE = {"sll", "srar"}
 
 
 def _imms(ins):
@@ -45,15 +38,12 @@ def _imms(ins):
 @pytest.mark.parametrize("ins", [i for i in INSTRUCTIONS if i.klass == ALU],
                          ids=lambda i: i.mnemonic)
 def test_magnitude_bounds_the_exact_result(ins):
-    """_magnitude covers every ALU instruction (or it is always widened), and the exact
-    result of the ISA table's semantics never exceeds it at the operand corners."""
+    """The interval kernel bounds every ALU instruction, and the exact result of the ISA
+    table's semantics never exceeds its bound at the operand corners."""
     m = Scalar.for_profile(P)
     for i in _imms(ins):
-        op = SimpleNamespace(ins=ins, imm=i)
-        bound = LW._magnitude(op, A, P)
-        if bound is None:
-            assert ins.mnemonic in ALWAYS_WIDE
-            continue
+        bound = Magnitude.for_profile(P).max_intermediate(ins, P.state_range, i)
+        assert bound is not None, (ins.mnemonic, i)
         for a in CORNERS:
             for b in CORNERS:
                 assert abs(ins.sem(m, a, b, i)) <= bound, (ins.mnemonic, a, b, i)

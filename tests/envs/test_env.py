@@ -101,10 +101,10 @@ def _model_regs(env):
             for k in ("x", "x_dot", "theta", "theta_dot", "seed", "fresh")}
 
 
-@pytest.mark.parametrize("engine", ["reference", "batched"])
 def test_trajectory_is_the_bit_exact_model(engine):
-    """Every observation, reward and termination equals ucc.fixedpoint.cartpole's
-    neuron_step with gate = hold = 1 (restart = 1 on reset)."""
+    """On every engine (the ``engine`` fixture): every observation, reward and
+    termination equals ucc.fixedpoint.cartpole's neuron_step with gate = hold = 1
+    (restart = 1 on reset)."""
     env = VMCartPoleEnv(engine=engine)
     rng = np.random.default_rng(4)
     env.reset(seed=11)
@@ -112,7 +112,7 @@ def test_trajectory_is_the_bit_exact_model(engine):
             "fresh": 1}
     regs = neuron_step(regs, 0, gate=1, restart=1, hold=1)["regs"]
     assert env.q12_state == (regs["x"], regs["x_dot"], regs["theta"], regs["theta_dot"])
-    steps = 150 if engine == "batched" else 600
+    steps = 600
     fails = 0
     for _ in range(steps):
         a = int(rng.integers(2))

@@ -2,16 +2,14 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "cli"))
-from golden import run_cli  # noqa: E402
-
-from ucc.baseline.evaluate import evaluate  # noqa: E402
-from ucc.baseline.policy import read  # noqa: E402
+from tests.support.golden import run_cli
+from tests.support.policies import falling_policy
+from ucc.baseline.evaluate import evaluate
+from ucc.policyfile import read
 
 
 def test_good_policy_solves_cartpole_v0(good_policy):
@@ -75,7 +73,6 @@ BAD = {
 
 
 def _bad_file(tmp_path, name):
-    from conftest import falling_policy
     text, _ = BAD[name]
     p = tmp_path / name
     if text is None:

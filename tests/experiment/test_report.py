@@ -47,7 +47,7 @@ def test_wilson():
 
 def _policy(tmp_path):
     from ucc.experiment.runner import random_policy
-    from ucc.baseline.policy import write
+    from ucc.policyfile import write
     p = tmp_path / "p.json"
     pol = random_policy(0)
     # push toward the fall: a policy that survives a little

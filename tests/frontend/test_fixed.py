@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from uc_eval import run
+from tests.support.uc_eval import run
 
 from ucc.frontend import lower_file
 from ucc.profile import default_profile

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from uc_eval import run
+from tests.support.uc_eval import run
 
 from ucc.diag import DiagnosticError
 from ucc.frontend import compile_file, lower_file

@@ -45,14 +45,19 @@ def expected_write(q_prev, a_prev, reward, alpha, q_now):
     return [new[0] - q_prev[0], new[1] - q_prev[1]]
 
 
-@pytest.mark.parametrize("engine,agents,turns,variant", [
-    ("batched", 3, 400, "paper"), ("reference", 1, 40, "paper"), ("batched", 3, 400, "exact"),
-    ("batched", 3, 400, "fresh"), ("reference", 1, 30, "fresh")])
-def test_every_turn_writes_the_q_learning_update(engine, agents, turns, variant):
-    """The paper's write adds y1 = new - old to the weight, old being Q(s_t, .) as read a
+# agents and turns of the ring per engine: the reference interpreter is slow (~0.1 s a
+# turn of one agent), so one agent for 30 turns; the others 3 agents for 400 turns
+SIZES = {"reference": (1, 30)}
+SIZE = (3, 400)
+
+
+@pytest.mark.parametrize("variant", ["paper", "exact", "fresh"])
+def test_every_turn_writes_the_q_learning_update(engine, variant):
+    """On every engine (the ``engine`` fixture): The paper's write adds y1 = new - old to the weight, old being Q(s_t, .) as read a
     turn earlier; the exact write (qlearn-exact) sets every Q-value whose new value
     differs from that old one; the fresh read (qlearn-fresh) computes from the current
     Q(s_t, .), read again after the previous turn's write."""
+    agents, turns = SIZES.get(engine, SIZE)
     exact = variant == "exact"
     net = load_network(PROGRAMS / {"paper": "qlearn.yaml", "exact": "qlearn-exact.yaml",
                                    "fresh": "qlearn-fresh.yaml"}[variant])

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from harness import Neuron
+from tests.support.harness import Neuron
 
 RNG = np.random.default_rng(2024)
 

@@ -11,7 +11,6 @@ import numpy as np
 from click.testing import CliRunner
 
 from ucc.cli import main
-from vm import cli as vmcli
 from vm.loader import load_network
 from vm.sim import Simulation
 
@@ -22,7 +21,6 @@ TURNS = 150
 def test_training_needs_no_host(tmp_path):
     net = load_network(NET)
     assert not net.injects and not net.probes
-    assert vmcli.AFTER_RUN == []
     a = Simulation(net, agents=2, seed=5)
     a.run(9 * TURNS)                               # one call: the VM alone
     b = Simulation(net, agents=2, seed=5)

@@ -15,7 +15,7 @@ import ucc.frontend
 from ucc import cache
 from ucc.diag import SOURCES, DiagnosticError
 from vm import load_network
-from vm.cli import run
+from ucc.cli.run import run
 
 ROOT = Path(__file__).resolve().parents[2]
 PROGRAM = """neuron adder

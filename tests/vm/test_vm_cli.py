@@ -1,6 +1,8 @@
-"""`ucc run` end to end, and both engines on every network in programs/."""
+"""`ucc run` end to end, and every engine (the ``engine`` fixture) on every network in
+programs/."""
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -8,23 +10,33 @@ import pytest
 from click.testing import CliRunner
 
 from vm import Simulation, load_network
-from vm.cli import run
+from ucc.cli.run import run
 
 ROOT = Path(__file__).resolve().parents[2]
 RING = ROOT / "programs" / "ring_relay.yaml"
 NETS = sorted((ROOT / "programs").glob("*.yaml"))
 
 
-@pytest.mark.parametrize("path", NETS, ids=[p.name for p in NETS])
-def test_engines_agree_on_every_network(path):
+def run_network(path, engine):
+    """The final state and the probes of a few turns of the ring of ``path`` (the
+    reference interpreter is slow on big circuits), 2 agents, in one run() call."""
     net = load_network(path)
-    # a few turns of the ring (the reference interpreter is slow on big circuits)
     steps = min(net.steps or 60, 4 * net.gating.period if net.gating else 60)
-    snaps = []
-    for engine in ("reference", "batched"):
-        sim = Simulation(net, agents=2, seed=4, engine=engine)
-        sim.run(steps)
-        snaps.append((sim.snapshot(), sim.probe_arrays()))
+    sim = Simulation(net, agents=2, seed=4, engine=engine)
+    sim.run(steps)
+    return sim.snapshot(), sim.probe_arrays()
+
+
+@functools.cache
+def reference_run(path):
+    """The reference's run_network, once per network (the reference's own test)."""
+    return run_network(path, "reference")
+
+
+@pytest.mark.parametrize("path", NETS, ids=[p.name for p in NETS])
+def test_engines_agree_on_every_network(path, engine):
+    ref = reference_run(path)
+    snaps = [ref, ref if engine == "reference" else run_network(path, engine)]
     for part in (0, 1):
         a, b = snaps[0][part], snaps[1][part]
         assert a.keys() == b.keys()
@@ -32,16 +44,16 @@ def test_engines_agree_on_every_network(path):
             np.testing.assert_array_equal(a[k], b[k], err_msg=k)
 
 
-def test_ring_of_nine_gates_runs_identically_on_both_engines(tmp_path):
-    outs = {}
-    for engine in ("reference", "batched"):
-        d = tmp_path / engine
+def test_ring_of_nine_gates_runs_identically_on_every_engine(tmp_path, engine):
+    outs = []
+    for e in ("reference", engine):
+        d = tmp_path / f"{e}-{len(outs)}"
         r = CliRunner().invoke(run, [str(RING), "--updates", "4", "--agents", "3",
-                                     "--seed", "7", "--engine", engine, "--out", str(d)])
+                                     "--seed", "7", "--engine", e, "--out", str(d)])
         assert r.exit_code == 0, r.output
         assert "36 steps x 3 agent(s) x 18 neurons" in r.output
-        outs[engine] = dict(np.load(d / "probes.npz"))
-    a, b = outs["reference"], outs["batched"]
+        outs.append(dict(np.load(d / "probes.npz")))
+    a, b = outs
     assert a.keys() == b.keys() == {"R.held", "G.fire"}
     for k in a:
         np.testing.assert_array_equal(a[k], b[k])
@@ -86,7 +98,6 @@ end
 """
 
 
-@pytest.mark.parametrize("engine", ["reference", "batched"])
 def test_strict_overflow_fault_names_population_neuron_line_step(tmp_path, engine):
     (tmp_path / "ov.uc").write_text(OVERFLOW_UC)
     f = tmp_path / "net.yaml"
@@ -99,15 +110,31 @@ def test_strict_overflow_fault_names_population_neuron_line_step(tmp_path, engin
     assert "ov.uc:3" in r.output and "x = x + 100000" in r.output
 
 
-def test_cycle_budget_fault(tmp_path):
-    body = "\n".join("x = x * x" for _ in range(130))     # 130 mul (2 cycles) > 256
+def test_a_fault_shows_the_objects_own_source_line_when_the_file_is_gone(tmp_path):
+    import subprocess
+    import sys
+    src = tmp_path / "ov.uc"
+    src.write_text(OVERFLOW_UC)
+    # compiled in another process: this one has never read the source
+    subprocess.run([sys.executable, "-m", "ucc.cli", "compile", str(src), "-o",
+                    str(tmp_path / "ov.ucx")], check=True, timeout=120)
+    src.unlink()
+    f = tmp_path / "net.yaml"
+    f.write_text("populations:\n  A: {program: ov.ucx, size: 1}\nsteps: 10\n")
+    r = CliRunner().invoke(run, [str(f), "--strict", "--engine", "reference"])
+    assert r.exit_code == 1
+    assert "ov.uc:3" in r.output and "3 | x = x + 100000" in r.output    # the line, shown
+
+
+def test_cycle_budget_fault(tmp_path, engine):
+    # 86 mulsh (3 cycles) > 256 (few instructions: a long program's C++ compiles slowly)
+    body = "\n".join("x = mulsh(x, x, 1)" for _ in range(86))
     (tmp_path / "slow.uc").write_text(f"neuron slow\nstate x: i24 = 1\n{body}\nend\n")
     f = tmp_path / "net.yaml"
     f.write_text("populations:\n  A: {program: slow.uc, size: 2}\nsteps: 2\n")
-    for engine in ("reference", "batched"):
-        r = CliRunner().invoke(run, [str(f), "--engine", engine])
-        assert r.exit_code == 1, r.output
-        assert "cycle budget of 256 exceeded" in r.output and "at step 0" in r.output
+    r = CliRunner().invoke(run, [str(f), "--engine", engine])
+    assert r.exit_code == 1, r.output
+    assert "cycle budget of 256 exceeded" in r.output and "at step 0" in r.output
 
 
 def test_ucx_programs_and_huge_runs(tmp_path):

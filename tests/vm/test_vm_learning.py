@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ucc.diag import DiagnosticError
 from vm import Simulation, load_network, loads_network
 from vm.rule import parse_rule
-from vmbuild import P
+from tests.support.vmbuild import P
 
 ROOT = Path(__file__).resolve().parents[2]
 QWRITE = ROOT / "programs" / "qwrite.yaml"
@@ -26,8 +26,10 @@ def qwrite_sim(engine, agents):
     return Simulation(net, agents=agents, seed=3, engine=engine)
 
 
-@settings(max_examples=40, deadline=None)
-@given(data=st.data(), col=st.integers(0, 3), engine=st.sampled_from(["reference", "batched"]))
+# the engine fixture's value is a name: the same for every example
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data(), col=st.integers(0, 3))
 def test_paper_rules_write_target_in_one_update(data, col, engine):
     agents = 3
     old = np.array(data.draw(st.lists(st.integers(WLO, WHI), min_size=agents * 8,
@@ -55,10 +57,10 @@ def test_paper_rules_write_target_in_one_update(data, col, engine):
                                                                    old[:, :, col], 0))
 
 
-def test_qwrite_yaml_runs_the_same_on_both_engines():
+def test_qwrite_yaml_runs_the_same_on_every_engine(engine):
     out = []
-    for engine in ("reference", "batched"):
-        sim = Simulation(load_network(QWRITE), engine=engine)
+    for e in ("reference", engine):
+        sim = Simulation(load_network(QWRITE), engine=e)
         sim.run(4)
         out.append(sim.weights("qtable"))
     np.testing.assert_array_equal(out[0], out[1])
@@ -95,14 +97,12 @@ connections:
     return sim.weights("c")[:, 0, 0], sim.tags("c")[:, 0, 0]
 
 
-@pytest.mark.parametrize("engine", ["reference", "batched"])
 def test_tag_is_updated_before_weight(engine):
     w, t = _one_synapse(["dt = 2*u0*y1 - u0*t", "dw = x0*t"], t0=5, w0=0, y1=7,
                         engine=engine, steps=1)
     assert t[0] == 14 and w[0] == 14        # dw saw the new tag (14), not the old one (5)
 
 
-@pytest.mark.parametrize("engine", ["reference", "batched"])
 def test_sum_is_exact_and_order_free(engine):
     # Lava saturates after each product, so the order decides the result; here
     # every order gives the exact sum 2*t + 2*t - 4*t + 3 = 3 (t = 100).
@@ -118,7 +118,6 @@ def test_sum_is_exact_and_order_free(engine):
     assert len(rules) == 1
 
 
-@pytest.mark.parametrize("engine", ["reference", "batched"])
 def test_rounding_nearest_once(engine):
     # three halves: exact sum 1.5 -> 2 (rounded once), not 0+0+0 or 1+1+1
     w, _ = _one_synapse(["dw = 2^-1*x0 + 2^-1*x0 + 2^-1*x0"], engine=engine, steps=2)
@@ -130,12 +129,14 @@ def test_saturated_once_to_weight_range():
     assert w[0] == 127                       # 100 + 50 -> 150 -> saturates to 127 once
 
 
-def test_stochastic_rounding_is_seeded_and_fair():
+def test_stochastic_rounding_is_seeded_and_fair(engine):
     agents = 4000
-    w, _ = _one_synapse(["dw = 2^-2*x0"], rounding="stochastic", agents=agents, steps=1)
+    w, _ = _one_synapse(["dw = 2^-2*x0"], rounding="stochastic", agents=agents, steps=1,
+                        engine=engine)
     frac = (w != 0).mean()                   # one update with a spike: P(1) = 1/4
     assert 0.22 < frac < 0.28
-    w2, _ = _one_synapse(["dw = 2^-2*x0"], rounding="stochastic", agents=agents, steps=1)
+    w2, _ = _one_synapse(["dw = 2^-2*x0"], rounding="stochastic", agents=agents, steps=1,
+                         engine=engine)
     np.testing.assert_array_equal(w, w2)     # same seed, same draws
     r, _ = _one_synapse(["dw = 2^-2*x0"], rounding="stochastic", agents=50, steps=1,
                         engine="reference")

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from ucc.diag import DiagnosticError
 from vm import load_network, loads_network
-from vm.cli import run
+from ucc.cli.run import run
 
 ROOT = Path(__file__).resolve().parents[2]
 RING = (ROOT / "programs" / "ring_relay.yaml").read_text()

@@ -1,4 +1,5 @@
-"""Hand-built objects and networks for VM tests (no front end needed)."""
+"""Hand-built objects and networks for VM tests (no front end needed), and runs of one
+network on several engines (run_engines, run_network)."""
 from __future__ import annotations
 
 import functools
@@ -116,22 +117,25 @@ NETWORKS = sorted(p.name for p in (ROOT / "programs").glob("*.yaml"))   # every 
 
 def run_network(name, engine, agents, seed=5):
     """A network of programs/ on the reference and ``engine`` (run_engines' results):
-    60 steps for the qlearn circuits, 40 for the others."""
+    60 steps for the qlearn circuits, 40 for the others.  The reference's run is made
+    once per network, agents and seed (for engine="reference": that run, twice)."""
+    ref = _reference_run(name, agents, seed)
+    return ref, ref if engine == "reference" else _network_run(name, engine, agents, seed)
+
+
+def _network_run(name, engine, agents, seed):
     from vm import load_network
     net = load_network(str(ROOT / "programs" / name))
     steps = 60 if name.startswith("qlearn") else 40
-    return run_engines(net, steps, agents=agents, seed=seed, engines=("reference", engine))
+    return run_engines(net, steps, agents=agents, seed=seed, engines=(engine,))[0]
 
 
 @functools.cache
+def _reference_run(name, agents, seed):
+    return _network_run(name, "reference", agents, seed)
+
+
 def lanes_available() -> bool:
     """Whether the lanes engine builds here (it needs a C++ compiler, `cc -x c++`)."""
-    from vm import Simulation
-    from vm.engines.compiled import CompilerUnavailable
-    net = network()
-    add_pop(net, "X", obj("nop", [("end",)]), 1)
-    try:
-        Simulation(net, engine="lanes")
-    except CompilerUnavailable:
-        return False
-    return True
+    from tests.support.engines import available
+    return available("lanes")
