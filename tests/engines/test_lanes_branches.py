@@ -1,4 +1,4 @@
-"""Branch chains of the lanes engine (cgen_lanes._branch_chains): conditional branches
+"""Branch chains of the lanes engine (vm.codegen.lanes.branch_chains): conditional branches
 back to back to one target (an 'if' with '&&') are tested at once.  Lanes diverge on
 every condition; a label inside the run, or cycle tracking, keeps the branches apart."""
 from __future__ import annotations

@@ -257,8 +257,8 @@ class C(_Base):
     """Kernel that turns a semantics function into C: called with ``CVal("a")``,
     ``CVal("b")`` and a Python-int immediate, a sem returns the C expression of its
     exact result (a condition for branches), valid as C on ``int64_t`` operands and as
-    C++ on GCC vectors of int64 lanes (given the SHL and BOOL of cgen
-    and cgen_lanes).  Python ints fold before they reach it; :meth:`expr` spells the
+    C++ on GCC vectors of int64 lanes (given the SHL and BOOL of vm.codegen.cgen
+    and vm.codegen.lanes).  Python ints fold before they reach it; :meth:`expr` spells the
     result, whatever its type, as C text."""
 
     @staticmethod
@@ -302,7 +302,7 @@ class C(_Base):
     def bound(self, v="v", policy="wrap", r="r") -> tuple[str, bool]:
         """(C statement setting ``r`` from the exact value ``v`` under ``policy``,
         whether an overflow event is possible: ``r != v`` then signals it) -- the C of
-        :meth:`Scalar.bound`, spelled as cgen's ``_bound_policy``."""
+        :meth:`Scalar.bound`."""
         v = v.s if isinstance(v, CVal) else v if _atomic(v) else f"({v})"
         if policy == "exact":
             return f"{r} = {v};", False

@@ -305,6 +305,25 @@ static inline i64 synapse_bits(u64 seed, u64 c, u64 r, u64 step, u64 j, u64 i, i
 """
 
 
+def pointer_table(prof, pops, conns, pop_fields, conn_fields):
+    """The pointer table both C engines pass their arrays through: (its layout, the slot
+    of each (kind, index) and field, population name -> index), after refusing the
+    widths the generated code does not support."""
+    if prof.state_bits > 32 or prof.payload_bits > 32:
+        raise CodegenError("state and payload widths above 32 bits are not supported")
+    if prof.shift_bits > 5:
+        raise CodegenError("shift immediates above 31 are not supported")
+    L = Layout()
+    S: dict = {}
+    for k in range(len(pops)):
+        S[("pop", k)] = {f: L.add("pop", k, f) for f in pop_fields}
+    for c in range(len(conns)):
+        S[("conn", c)] = {f: L.add("conn", c, f) for f in conn_fields}
+    S["seeds"] = L.add("seeds")
+    S["hp"] = L.add("hp")
+    return L, S, {ps.pop.name: k for k, ps in enumerate(pops)}
+
+
 def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     """C source for ``net`` plus the pointer-table layout.
 
@@ -312,20 +331,8 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     fix the port counts); the agent count is a run-time argument, so one compiled
     library serves any number of agents."""
     prof = net.profile
-    if prof.state_bits > 32 or prof.payload_bits > 32:
-        raise CodegenError("state and payload widths above 32 bits are not supported")
-    if prof.shift_bits > 5:
-        raise CodegenError("shift immediates above 31 are not supported")
     m = kernel(prof)
-    L = Layout()
-    S: dict = {}
-    for k, ps in enumerate(pops):
-        S[("pop", k)] = {f: L.add("pop", k, f) for f in POP_FIELDS}
-    for c, cs in enumerate(conns):
-        S[("conn", c)] = {f: L.add("conn", c, f) for f in CONN_FIELDS}
-    S["seeds"] = L.add("seeds")
-    S["hp"] = L.add("hp")
-    pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
+    L, S, pindex = pointer_table(prof, pops, conns, POP_FIELDS, CONN_FIELDS)
     out = [HEADER]
     out.append("#define KPOP kpop")
     for k, ps in enumerate(pops):

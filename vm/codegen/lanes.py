@@ -45,7 +45,7 @@ from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 from .. import semantics as sem
 from .cblock import CBlock
 from .cgen import (HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
-                   kernel, lit, trace_index, written_before_read)
+                   kernel, lit, pointer_table, trace_index, written_before_read)
 from .lanes_step import RUNNER, emit_block, emit_tables, emit_transfer, probe_rows
 from .plan import Buf, ConnPlan, PopPlan
 from .width import Width, accumulator_plan, fits32, native32, uniform_ports
@@ -326,20 +326,8 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
     lw = Width(bits)
     if bits == 32 and not fits32(prof):
         raise CodegenError("the profile's widths are too large for int32 lanes")
-    if prof.state_bits > 32 or prof.payload_bits > 32:
-        raise CodegenError("state and payload widths above 32 bits are not supported")
-    if prof.shift_bits > 5:
-        raise CodegenError("shift immediates above 31 are not supported")
     kern = kernel(prof)
-    L = Layout()
-    S: dict = {}
-    for k in range(len(pops)):
-        S[("pop", k)] = {f: L.add("pop", k, f) for f in POP_SLOTS}
-    for c in range(len(conns)):
-        S[("conn", c)] = {f: L.add("conn", c, f) for f in CONN_SLOTS}
-    S["seeds"] = L.add("seeds")
-    S["hp"] = L.add("hp")
-    pindex = {ps.pop.name: k for k, ps in enumerate(pops)}
+    L, S, pindex = pointer_table(prof, pops, conns, POP_SLOTS, CONN_SLOTS)
     plastic_post = {pindex[cs.conn.post] for cs in conns if cs.conn.plastic}
     buf = Buf(lw)
     plan = accumulator_plan(net, pops, conns, prof) if bits == 32 else None

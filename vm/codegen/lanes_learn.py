@@ -1,5 +1,5 @@
 """Learning in the ``lanes`` engine's C++ (see vm.codegen.lanes and
-cgen_lanes_step): one stage per plastic connection that evaluates, exactly as the
+vm.codegen.lanes_step): one stage per plastic connection that evaluates, exactly as the
 reference, only the synapses that can change this step (rows whose traces changed,
 columns whose x0 changed, synapses the last evaluation changed), with the row path for
 rules that only clip or do not depend on their own target (docs/engines.md).  The

@@ -1,6 +1,6 @@
 """The step of the ``lanes`` engine's C++ (see vm.codegen.lanes): moving a block's
-state in and out, spike delivery, accumulator bounds (learning: ucc.backend.
-cgen_lanes_learn), and the block function
+state in and out, spike delivery, accumulator bounds (learning:
+vm.codegen.lanes_learn), and the block function
 that runs the stages of every step in the reference's order (begin, injections,
 deliver, bound, every population, learning).  Each stage is a function of its own, so
 the compiler's time stays linear in the size of the network; the small ones (begin,
@@ -173,7 +173,7 @@ def emit_transfer(pplans, cplans, S, prof) -> list[str]:
 
 
 def _deliver(cp: ConnPlan, S) -> list[str]:
-    """Exact sums: into int64 accumulators, or narrow ones where lanes_width proved that
+    """Exact sums: into int64 accumulators, or narrow ones where vm.codegen.width proved that
     the sum fits."""
     cn, c = cp.cn, cp.c
     pre, post = cp.pre, cp.post

@@ -63,7 +63,7 @@ class PopPlan:
         self.trc = [buf.take(1, wide=True) for _ in range(self.T)] if self.has_trace else []
         # int64 accumulators only where the dendritic sum may not fit the lanes
         self.accw = [buf.lw.bits == 64 or wide_acc.get((k, q), False) for q in range(self.pin)]
-        # a uniform port (lanes_width.uniform_ports) holds one sum for all its neurons
+        # a uniform port (width.uniform_ports) holds one sum for all its neurons
         self.accu = [(k, q) in uniform for q in range(self.pin)]
         self.acc = [buf.take(1 if u else N, wide=w) for w, u in zip(self.accw, self.accu)]
         # a port whose sum never leaves the payload range is bounded only when host
@@ -93,10 +93,6 @@ class PopPlan:
         """Neuron n's narrow lanes of port q inside a population's function (a uniform
         port's were read once, into ``UA{q}``, before the neuron loop)."""
         return f"UA{q}" if self.accu[q] else self.acc_read(q, f"ACC{q} + n * LB")
-
-    def acc_of(self, q: int, base: str) -> str:
-        """Neuron n's lanes of port q from its array ``base`` (one for all: uniform)."""
-        return base if self.accu[q] else f"{base} + n * LB"
 
 
 class ConnPlan:
