@@ -224,6 +224,16 @@ def test_explain():
     assert r.exit_code == 1 and "E0915" in r.stderr
 
 
+def test_explain_without_the_docs_gives_the_registry_line(monkeypatch, tmp_path):
+    """An installed package has no docs/ beside it: the code's one-line summary."""
+    import ucc.docgen
+    from ucc.codes import CODES
+    monkeypatch.setattr(ucc.docgen, "REPO_ROOT", tmp_path)
+    r = run_cli(["explain", "E1401"])
+    assert r.exit_code == 0 and r.stdout == f"E1401: {CODES['E1401'].summary}\n"
+    assert run_cli(["explain", "W0999"]).exit_code == 1
+
+
 def test_every_registered_code_is_explained():
     from ucc.codes import CODES
     for code in CODES:

@@ -43,13 +43,12 @@ def explain(code, diag_format):
     from ..codes import CODES
     from ..docgen import REPO_ROOT
     code = code.upper()
-    path = REPO_ROOT / "docs" / DOC
-    try:
-        doc = path.read_text(encoding="utf-8")
-    except OSError:
-        raise fail("E0910", f"{path}: cannot read the diagnostics reference") from None
     if code not in CODES:
         from ..diag import did_you_mean
         raise fail("E0915", f"no diagnostic code '{code}'", did_you_mean(code, sorted(CODES)))
+    try:
+        doc = (REPO_ROOT / "docs" / DOC).read_text(encoding="utf-8")
+    except OSError:                # an installed package without the docs: the registry's line
+        doc = ""
     text = explain_text(code, doc) or f"{code}: {CODES[code].summary}\n"
     click.echo(text, nl=False)
