@@ -80,8 +80,9 @@ class Reporter:
 
 
 def did_you_mean(name: str, candidates: Iterable[str]) -> str:
-    """A 'did you mean' note for ``name`` among ``candidates``, or ''."""
-    close = difflib.get_close_matches(name, list(candidates), n=3, cutoff=0.6)
+    """A 'did you mean' note for ``name`` among ``candidates``, or ''; each suggestion
+    once, however often the candidates list it."""
+    close = difflib.get_close_matches(name, list(dict.fromkeys(candidates)), n=3, cutoff=0.6)
     if not close:
         return ""
     return "did you mean " + " or ".join(f"'{c}'" for c in close) + "?"

@@ -187,3 +187,18 @@ def test_random_value_mutations_give_clean_errors(seed, junk, delete):
     else:
         parent[path[-1]] = junk
     _check_clean(yaml.safe_dump(data), str(ROOT / "programs" / "net.yaml"))
+
+
+def test_a_misspelled_key_gets_one_suggestion(netdir):
+    f = netdir / "net.yaml"
+    f.write_text(RING.replace("populations:", "populatons:", 1))
+    r = CliRunner().invoke(run, [str(f)])
+    assert r.exit_code == 1 and "E1105" in r.output
+    assert "did you mean 'populations'?" in r.output           # once, not twice
+
+
+def test_did_you_mean_never_repeats_a_suggestion():
+    from ucc.diag import did_you_mean
+    assert did_you_mean("stat", ["state", "state", "start", "state"]) == \
+        "did you mean 'state' or 'start'?"
+    assert did_you_mean("zzz", ["state", "state"]) == ""

@@ -56,6 +56,10 @@ COMMANDS: dict[str, str] = {
 
 MAX_READ_BYTES = 16 << 20      # refuse to slurp huge files (the front end's limit is lower)
 
+# every command's context (also when a command is invoked on its own, as tests do: click
+# keeps a command's help option from its first use)
+CONTEXT = {"help_option_names": ["-h", "--help"]}
+
 
 class UserError(Exception):
     """Raised inside a command: carries diagnostics, exit status 1."""
@@ -182,7 +186,7 @@ class LazyGroup(click.Group):
         return cmd
 
 
-@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=LazyGroup, context_settings=CONTEXT)
 @click.version_option(package_name="ucc", prog_name="ucc")
 def main():
     """ucc: an open microcode toolchain for Loihi-like neuromorphic chips.

@@ -5,14 +5,15 @@ from pathlib import Path
 
 import click
 
-from . import chip_option, diag_format_option, guarded, load_chip, read_source, write_output
+from . import (CONTEXT, chip_option, diag_format_option, guarded, load_chip, read_source,
+               write_output)
 
 
 def _default_output(src: str, emit_fmt: str) -> str:
     return str(Path(src).with_suffix(".ucx")) if emit_fmt == "json" else "-"
 
 
-@click.command()
+@click.command(context_settings=CONTEXT)
 @click.argument("file", metavar="FILE.uc")
 @click.option("-o", "--output", metavar="OUT",
               help="Output file ('-' = stdout). Default: FILE.ucx for json, stdout otherwise.")

@@ -6,7 +6,7 @@ from pathlib import Path
 import click
 
 from ..profile import Profile, load_profile
-from . import diag_format_option, fail, guarded, load_chip, write_output
+from . import CONTEXT, diag_format_option, fail, guarded, load_chip, write_output
 
 
 def _object_chip(obj, where: str) -> Profile:
@@ -21,7 +21,7 @@ def _object_chip(obj, where: str) -> Profile:
     return load_profile(obj.profile)
 
 
-@click.command()
+@click.command(context_settings=CONTEXT)
 @click.argument("obj_path", metavar="OBJ.ucx")
 @click.option("-o", "--output", metavar="OUT.uc", default="-",
               help="Write the source here ('-' = stdout, the default).")

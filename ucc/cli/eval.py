@@ -16,7 +16,7 @@ from pathlib import Path
 import click
 
 from ..diag import Diagnostic, Span
-from . import UserError, guarded, read_source
+from . import CONTEXT, UserError, guarded, read_source
 
 ENVS = ("CartPole-v0", "CartPole-v1", "ucc/CartPole-v0", "ucc/CartPole-v1")
 
@@ -66,7 +66,7 @@ def reward_threshold(env_id: str) -> float:
     return float(gym.spec(env_id).reward_threshold)
 
 
-@click.command("eval")
+@click.command("eval", context_settings=CONTEXT)
 @click.argument("policies", nargs=-1, required=True, metavar="POLICY.json...")
 @click.option("--trials", type=click.IntRange(1, 1_000_000), default=100, show_default=True,
               help="Episodes per policy.")

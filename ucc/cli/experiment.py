@@ -12,11 +12,11 @@ import click
 
 from ..experiment import runner
 from ..experiment.runner import ExperimentError, Params
-from . import fail, guarded
+from . import CONTEXT, fail, guarded
 from .eval import ENVS, load_policy
 
 
-@click.command("experiment")
+@click.command("experiment", context_settings=CONTEXT)
 @click.option("--agents", type=int, default=100, show_default=True,
               help="Agents per platform and budget; agent k has seed S+k.")
 @click.option("--budgets", default="10000:100000:10000", show_default=True,
@@ -122,7 +122,7 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
                f"`ucc report {out}`", err=True)
 
 
-@click.command("report")
+@click.command("report", context_settings=CONTEXT)
 @click.argument("folder", type=click.Path(file_okay=False))
 @click.option("--md", "md_path", default=None, help="Write the table here "
               "(default FOLDER/report.md).")
@@ -143,7 +143,7 @@ def report_cmd(folder, md_path, fig_path, no_figures):
     click.echo(text)
 
 
-@click.command("render")
+@click.command("render", context_settings=CONTEXT)
 @click.argument("policy_path", metavar="POLICY.json")
 @click.option("-o", "--out", "out_path", required=True, help="The GIF to write.")
 @click.option("--env", "env_id", type=click.Choice(ENVS), default="CartPole-v0",

@@ -9,7 +9,7 @@ import re
 
 import click
 
-from . import diag_format_option, fail, guarded
+from . import CONTEXT, diag_format_option, fail, guarded
 
 DOC = "diagnostics.md"
 
@@ -34,7 +34,7 @@ def explain_text(code: str, doc: str) -> str | None:
     return "\n\n".join(parts) + "\n" if parts else None
 
 
-@click.command()
+@click.command(context_settings=CONTEXT)
 @click.argument("code")
 @diag_format_option
 @guarded

@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import click
 
-from . import chip_option, diag_format_option, fail, guarded, load_chip, write_output
+from . import CONTEXT, chip_option, diag_format_option, fail, guarded, load_chip, write_output
 
 
-@click.command()
+@click.command(context_settings=CONTEXT)
 @click.option("--write", is_flag=True, help="Regenerate docs/isa.md in the source tree.")
 @click.option("-o", "--output", metavar="PATH", default=None,
               help="Write the reference to PATH instead ('-' = stdout).")

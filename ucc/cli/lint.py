@@ -8,7 +8,7 @@ import click
 
 from ..diag import Diagnostic, DiagnosticError
 from ..profile import Profile
-from . import (UserError, chip_option, diag_format_option, emit, fail, guarded, load_chip,
+from . import (CONTEXT, UserError, chip_option, diag_format_option, emit, fail, guarded, load_chip,
                read_source)
 
 
@@ -32,7 +32,7 @@ def lint_path(path: str, profile: Profile) -> list[Diagnostic]:
         return e.diagnostics
 
 
-@click.command()
+@click.command(context_settings=CONTEXT)
 @click.argument("files", nargs=-1, required=True, metavar="FILE...")
 @click.option("--werror", is_flag=True, help="Treat warnings as errors (exit 1 on any).")
 @chip_option

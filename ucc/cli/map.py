@@ -5,10 +5,10 @@ from __future__ import annotations
 import click
 
 from ..mapping import cores_packed, cores_per_population, instructions_per_turn, usage
-from . import chip_option, diag_format_option, guarded, load_chip
+from . import CONTEXT, chip_option, diag_format_option, guarded, load_chip
 
 
-@click.command("map")
+@click.command("map", context_settings=CONTEXT)
 @click.argument("net", type=click.Path())
 @click.option("--turns", type=click.IntRange(1), default=None,
               help="Also count instructions executed per turn of the gating ring "

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import click
 
-from . import diag_format_option, fail, guarded, write_output
+from . import CONTEXT, diag_format_option, fail, guarded, write_output
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
-@click.command()
+@click.command(context_settings=CONTEXT)
 @click.argument("name")
 @click.option("-o", "--output", metavar="PATH",
               help="File (or folder) to write. Default: NAME.uc")

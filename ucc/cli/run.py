@@ -17,7 +17,7 @@ import numpy as np
 from vm.faults import VMFault
 
 from ..diag import Diagnostic, Span, render_all
-from . import diag_format_option, guarded
+from . import CONTEXT, diag_format_option, guarded
 
 PROGRESS_MIN_UPDATES = 2_000_000      # show a progress bar when steps*agents*neurons exceeds
 
@@ -38,7 +38,7 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
                       [f"program {ps.prog.path}, word {f.addr}: {f.where}"])
 
 
-@click.command("run")
+@click.command("run", context_settings=CONTEXT)
 @click.argument("net", metavar="NET.yaml")
 @click.option("--steps", type=click.IntRange(0), default=None,
               help="Time steps to run (default: 'steps' in the file).")
