@@ -69,13 +69,13 @@ def instruction_signature(progs, m: C) -> list[tuple]:
     """What the generated C of these programs' instructions depends on beyond their
     words: each instruction's table entry and, per immediate used, its C (a cache key
     of generated source holds it, so a changed ISA table entry changes the key)."""
-    out = set()
-    for prog in progs:
-        for op in prog.ops:
-            ins = op.ins
-            c = instruction_c(op, m, "a", "b") if ins.klass in (ALU, BRANCH) else ""
-            out.add((ins.mnemonic, ins.opcode, ins.operands, ins.klass, ins.cycles,
-                     ins.policy, int(op.imm), c))
+    used = {(op.ins.opcode, int(op.imm)): op for prog in progs for op in prog.ops}
+    out = []
+    for op in used.values():                   # each (instruction, immediate) once
+        ins = op.ins
+        c = instruction_c(op, m, "a", "b") if ins.klass in (ALU, BRANCH) else ""
+        out.append((ins.mnemonic, ins.opcode, ins.operands, ins.klass, ins.cycles,
+                    ins.policy, int(op.imm), c))
     return sorted(out)
 
 
