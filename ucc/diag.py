@@ -96,6 +96,7 @@ class SourceCache:
 
     def __init__(self) -> None:
         self._text: dict[str, list[str]] = {}
+        self._supplied: dict[tuple[str, int], str] = {}     # lines the files lack
 
     def add(self, path: str, text: str) -> None:
         self._text[path] = text.splitlines()
@@ -114,15 +115,13 @@ class SourceCache:
             self._text[path] = lines
         if 1 <= lineno <= len(lines):
             return lines[lineno - 1]
-        return None
+        return self._supplied.get((path, lineno))
 
     def supply(self, path: str, lineno: int, text: str) -> None:
         """Show ``text`` as line ``lineno`` of ``path`` where the file has no such line
         (an object's embedded source, when the source file is gone)."""
-        if self.line(path, lineno) is None and lineno >= 1:
-            lines = self._text[path]
-            lines.extend([""] * (lineno - len(lines)))
-            lines[lineno - 1] = text
+        if self.line(path, lineno) is None:
+            self._supplied[(path, lineno)] = text
 
 
 SOURCES = SourceCache()

@@ -126,6 +126,16 @@ def test_a_fault_shows_the_objects_own_source_line_when_the_file_is_gone(tmp_pat
     assert "ov.uc:3" in r.output and "3 | x = x + 100000" in r.output    # the line, shown
 
 
+def test_a_supplied_line_costs_no_memory_for_its_number(tmp_path):
+    """An object may name any line number (a crafted one: 10^12): nothing is allocated
+    for the lines before it."""
+    from ucc.diag import SourceCache
+    c = SourceCache()
+    c.supply(str(tmp_path / "gone.uc"), 10 ** 12, "x = 1")
+    assert c.line(str(tmp_path / "gone.uc"), 10 ** 12) == "x = 1"
+    assert c.line(str(tmp_path / "gone.uc"), 3) is None
+
+
 def test_cycle_budget_fault(tmp_path, engine):
     # 86 mulsh (3 cycles) > 256 (few instructions: a long program's C++ compiles slowly)
     body = "\n".join("x = mulsh(x, x, 1)" for _ in range(86))
