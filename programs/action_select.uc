@@ -1,7 +1,7 @@
 // As — action selection: greedy on the two Q-values (their difference arrives on one
 // accumulator, weights -1 and +1), ties broken at random, overridden by Ra.
 neuron action_select
-include "lib/lcg.uc"
+include <lcg.uc>
 
 in  gate: 0..127
 in  qdiff: -255..255     // Q(s, right) - Q(s, left)

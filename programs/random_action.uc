@@ -1,7 +1,7 @@
 // Ra — the random-action neuron: with probability epsilon it overrides the greedy
 // choice with a random action (-1 = push left, +1 = push right).
 neuron random_action
-include "lib/lcg.uc"
+include <lcg.uc>
 
 in  gate: 0..127
 in  eps: 0..4096          // epsilon from the rate calculator, Q12; nothing on the first step

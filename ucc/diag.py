@@ -79,13 +79,40 @@ class Reporter:
         return [d for d in self.diagnostics if d.severity == "warning"]
 
 
-def did_you_mean(name: str, candidates: Iterable[str]) -> str:
+def did_you_mean(name: str, candidates: Iterable[str], show=None,
+                 cutoff: float = 0.6) -> str:
     """A 'did you mean' note for ``name`` among ``candidates``, or ''; each suggestion
-    once, however often the candidates list it."""
-    close = difflib.get_close_matches(name, list(dict.fromkeys(candidates)), n=3, cutoff=0.6)
-    if not close:
+    once, however often the candidates list it.  ``show(c)``, when given, is how a
+    suggestion is written (a file name with its folder)."""
+    close = difflib.get_close_matches(name, list(dict.fromkeys(candidates)), n=3,
+                                      cutoff=cutoff)
+    shown = list(dict.fromkeys(show(c) if show else c for c in close))
+    if not shown:
         return ""
-    return "did you mean " + " or ".join(f"'{c}'" for c in close) + "?"
+    return "did you mean " + " or ".join(f"'{c}'" for c in shown) + "?"
+
+
+def did_you_mean_file(path: str | os.PathLike, shown_as: str | None = None) -> str:
+    """A 'did you mean' note for a file that does not exist, or '': the files of its
+    folder with its extension whose names are near its name, else the files with its
+    name and another extension.  Suggestions are written in the folder of
+    ``shown_as`` (the path as the user wrote it) or of ``path``."""
+    folder, base = os.path.split(os.fspath(path))
+    try:
+        names = sorted(n for n in os.listdir(folder or ".")
+                       if n != base and (base.startswith(".") or not n.startswith(".")))
+    except (OSError, ValueError):
+        return ""
+    stem, ext = os.path.splitext(base)
+    where = os.path.dirname(shown_as) if shown_as is not None else folder
+
+    def show(n: str) -> str:
+        return os.path.join(where, n)
+    if not ext:
+        return did_you_mean(base, names, show)
+    stems = [os.path.splitext(n)[0] for n in names if os.path.splitext(n)[1] == ext]
+    return did_you_mean(stem, stems, lambda s: show(s + ext)) or \
+        did_you_mean(base, [n for n in names if os.path.splitext(n)[0] == stem], show, 0)
 
 
 SOURCE_SHOW_MAX = 4 << 20     # bytes: larger files (or non-files) show no source line

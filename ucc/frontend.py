@@ -5,7 +5,9 @@
     compile_file_cached(path, profile) -> Object                (through ucc.cache)
 
 ``source`` lets callers pass the text instead of reading ``path`` (includes are still
-resolved relative to ``path``).  Every source text is registered with
+resolved relative to ``path``).  ``include_dirs`` are the ``-I`` folders: an include is
+looked for there, then in ``$UCC_PATH``, then in the standard library
+(:mod:`ucc.library`).  Every source text is registered with
 ``ucc.diag.SOURCES`` so diagnostics and listings can show lines.
 """
 from __future__ import annotations
@@ -19,20 +21,25 @@ from .backend.assemble import assemble
 from .backend.objfile import Object
 from .diag import SOURCES, Diagnostic, DiagnosticError
 from .ir import LoweredProgram
+from .library import search_path
 from .profile import Profile
 
 _DEPTH = 20000
 
 
 def lower_file(path: str, profile: Profile, source: str | None = None,
-               reads: list | None = None) -> LoweredProgram:
-    """``reads``, when given, collects (path, text) of every file the compiler read."""
+               reads: list | None = None, include_dirs=(),
+               misses: list | None = None) -> LoweredProgram:
+    """``reads``, when given, collects (path, text) of every file the compiler read;
+    ``misses`` every path an include looked for and did not find."""
     from .lower.program import Lowerer
     old = sys.getrecursionlimit()
     if old < _DEPTH:
         sys.setrecursionlimit(_DEPTH)
     try:
-        lw = Lowerer(profile)
+        lw = Lowerer(profile, include_dirs)
+        if misses is not None:
+            lw.include_misses = misses
         if reads is not None:
             inner = lw.read_source
 
@@ -56,30 +63,34 @@ def lower_file(path: str, profile: Profile, source: str | None = None,
             sys.setrecursionlimit(old)
 
 
-def compile_file(path: str, profile: Profile, source: str | None = None) -> Object:
-    return assemble(lower_file(path, profile, source), profile)
+def compile_file(path: str, profile: Profile, source: str | None = None,
+                 include_dirs=()) -> Object:
+    return assemble(lower_file(path, profile, source, include_dirs=include_dirs), profile)
 
 
-def compile_file_cached(path: str, profile: Profile) -> Object:
+def compile_file_cached(path: str, profile: Profile, include_dirs=()) -> Object:
     """``compile_file(path, profile)``, its result kept in the start-up cache (ucc/cache.py).
 
-    The key is the path, its bytes and the profile; the entry lists every file read
-    (the main file and its includes: path, real path, SHA-256 of the bytes) and is used
-    only while all of them are unchanged.  Their texts go to ``SOURCES`` as a compile
+    The key is the path, its bytes, the profile and the include search path; the entry
+    lists every file read (the main file and its includes: path, real path, SHA-256 of
+    the bytes) and every path an include looked for in vain (a file created there
+    later would be found first), and is used only while all of them are unchanged.  Their texts go to ``SOURCES`` as a compile
     would put them.  Programs with errors are never stored, so they are compiled (and
     report) as without the cache."""
     path = str(path)
     raw = _read(path) if cache.enabled() else None
     if raw is None:
-        return compile_file(path, profile)
-    k = cache.key("program", cache.profile_fingerprint(profile), path, raw)
+        return compile_file(path, profile, include_dirs=include_dirs)
+    k = cache.key("program", cache.profile_fingerprint(profile), path, raw,
+                  "\0".join(search_path(include_dirs)))
     entry = cache.load("program", k)
     if _fresh(entry):
         for p, text in entry["texts"]:
             SOURCES.add(p, text)
         return entry["object"]
     reads: list = []
-    obj = assemble(lower_file(path, profile, None, reads), profile)
+    misses: list = []
+    obj = assemble(lower_file(path, profile, None, reads, include_dirs, misses), profile)
     deps = []
     for p, text in reads:
         data = raw if p == path else _read(p)
@@ -87,7 +98,8 @@ def compile_file_cached(path: str, profile: Profile) -> Object:
             return obj                  # changed while compiling: do not store
         deps.append((p, os.path.realpath(p), hashlib.sha256(data).hexdigest()))
     if deps and deps[0][0] == path:
-        cache.store("program", k, {"deps": deps, "texts": reads, "object": obj})
+        cache.store("program", k, {"deps": deps, "misses": misses, "texts": reads,
+                                   "object": obj})
     return obj
 
 
@@ -120,6 +132,8 @@ def _fresh(entry) -> bool:
             if data is None or hashlib.sha256(data).hexdigest() != digest or \
                     os.path.realpath(p) != real:
                 return False
+        if any(os.path.exists(p) for p in entry["misses"]):
+            return False
         return all(isinstance(p, str) and isinstance(t, str) for p, t in entry["texts"])
     except (KeyError, TypeError, ValueError, OSError):
         return False

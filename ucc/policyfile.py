@@ -102,7 +102,9 @@ def read(path: str | os.PathLike) -> Policy:
         with open(path, encoding="utf-8") as f:
             d = json.load(f)
     except FileNotFoundError:
-        raise PolicyError(f"{path}: no such file") from None
+        from .diag import did_you_mean_file
+        near = did_you_mean_file(path)
+        raise PolicyError(f"{path}: no such file" + (f"; {near}" if near else "")) from None
     except json.JSONDecodeError as e:
         raise PolicyError(f"{path}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
     return validate(d, str(path))

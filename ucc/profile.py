@@ -20,6 +20,9 @@ _ASSUMED_INT = ("word_bits", "opcode_bits", "reg_bits", "registers", "imm_bits",
                 "core_state_words", "cycle_budget")
 
 
+OPTIONAL = ("delay_bits",)         # keys a profile may leave out (their default applies)
+
+
 class ProfileError(Exception):
     """A profile file that cannot be used; the message names the file and the key."""
 
@@ -52,6 +55,7 @@ class Profile:
     core_state_words: int
     cycle_budget: int
     accumulator: str
+    delay_bits: int = 6            # learning-engine delay variable d (Lava's tag_2), unsigned
     path: str = ""
 
     # ---- derived ranges (two's complement) ----
@@ -94,7 +98,7 @@ def _validate(p: Profile, where: str) -> None:
     def bad(key: str, msg: str) -> ProfileError:
         return ProfileError(f"{where}: key '{key}': {msg}")
 
-    for k in _PUBLIC + _ASSUMED_INT:
+    for k in _PUBLIC + _ASSUMED_INT + OPTIONAL:
         v = getattr(p, k)
         if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
             raise bad(k, f"expected a positive integer, got {v!r}")
@@ -132,7 +136,11 @@ def load_profile(name_or_path: str | Path | None = None) -> Profile:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         known = ", ".join(builtin_profiles())
-        raise ProfileError(f"{where}: no such chip profile (built in: {known})") from None
+        from .diag import did_you_mean, did_you_mean_file
+        near = did_you_mean_file(name_or_path) if Path(name_or_path).suffix else \
+            did_you_mean(where, builtin_profiles())
+        raise ProfileError(f"{where}: no such chip profile (built in: {known})"
+                           + (f"; {near}" if near else "")) from None
     except (OSError, UnicodeDecodeError) as e:
         raise ProfileError(f"{where}: cannot read chip profile: {e}") from None
     except tomllib.TOMLDecodeError as e:
@@ -148,7 +156,7 @@ def load_profile(name_or_path: str | Path | None = None) -> Profile:
             if k not in fields:
                 raise ProfileError(f"{where}: [{section}] unknown key '{k}'")
             flat[k] = v
-    missing = sorted(fields - set(flat))
+    missing = sorted(fields - set(flat) - set(OPTIONAL))
     if missing:
         raise ProfileError(f"{where}: missing keys: {', '.join(missing)}")
     prof = Profile(**flat, path=str(path))

@@ -8,10 +8,10 @@
 //   x(k+1)  = x(k) * (2 - d * x(k))      Newton: the error squares each step
 //   q       = num * x                    rounded to nearest at every step
 //
-// (programs/lib/fixed.uc packages the same method as recip12 / div12, with a first
+// (the library's fixed.uc packages the same method as recip12 / div12, with a first
 // guess balanced over [0.5, 2.0]; this file spells it out.)
 
-include "../lib/fixed.uc"       // clamp
+include <fixed.uc>              // clamp
 
 neuron ratio
 

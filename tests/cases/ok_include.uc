@@ -1,5 +1,5 @@
-// include resolves relative to this file; the library holds only const and inline fn.
-include "../../programs/lib/fixed.uc"
+// "x.uc" is looked for beside this file first, <x.uc> on the search path (the library).
+include <fixed.uc>
 include "inc/helpers.uc"
 include "inc/helpers.uc"         // a second include of the same file is a no-op
 

@@ -1,4 +1,4 @@
-"""programs/lib/fixed.uc, checked numerically with the ISA semantics."""
+"""The library's fixed.uc, checked numerically with the ISA semantics."""
 from __future__ import annotations
 
 import math
@@ -10,12 +10,12 @@ from ucc.frontend import lower_file
 from ucc.profile import default_profile
 
 ROOT = Path(__file__).resolve().parents[2]
-LIB = ROOT / "programs" / "lib" / "fixed.uc"
-HOST = str(ROOT / "programs" / "lib" / "_test_host.uc")   # never written: source= given
+LIB = ROOT / "ucc" / "stdlib" / "fixed.uc"
+HOST = str(ROOT / "tests" / "_test_host.uc")   # never written: source= given
 
 
 def prog(body: str):
-    src = 'include "fixed.uc"\nparam a: i24 = 0\nparam b: i24 = 0\nstate y: i24 = 0\n' + body
+    src = 'include <fixed.uc>\nparam a: i24 = 0\nparam b: i24 = 0\nstate y: i24 = 0\n' + body
     return lower_file(HOST, default_profile(), src)
 
 

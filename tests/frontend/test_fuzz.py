@@ -40,7 +40,7 @@ TOKENS = (["neuron", "in", "out", "state", "param", "const", "inline", "fn", "le
            "else", "return", "include", "end", "x", "y", "r0", "r15", "r99", "p", "o",
            "fx", "send", "trace", "mulshr", "recip12", "clamp", "0", "1", "-1", "0x7f",
            "99999999", "9.8", "1e5", "0b12", "\"lib/fixed.uc\"", "\"nope.uc\"", "i24",
-           "include \"../../programs/lib/fixed.uc\"\n", "include \"inc/helpers.uc\"\n",
+           "include <fixed.uc>\n", "include \"inc/helpers.uc\"\n",
            "include \"inc/has_state.uc\"\n", "include \"a\x00\"", "include \"\"",
            "twice", "div12", "sin12",
            "u3", "..", ":", "=", "==", "(", ")", "{", "}", ",", ";", "\n", "\n", "\n",

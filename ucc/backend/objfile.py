@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..atomic import write_atomic  # noqa: F401  (re-exported)
-from ..diag import DiagnosticError, error
+from ..diag import DiagnosticError, did_you_mean_file, error
 from ..ir import Port, Register
 from ..isa.encoding import EncodingError, decode
 from ..isa.table import Instr
@@ -140,7 +140,8 @@ def load(path: str | Path) -> Object:
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise error("E0903", f"{path}: no such object file") from None
+        raise error("E0903", f"{path}: no such object file", None,
+                    did_you_mean_file(path)) from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
         raise error("E0901", f"{path}: not a ucc object file ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):

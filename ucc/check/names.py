@@ -48,6 +48,7 @@ def check_unexpanded_fn(fn, globals_: dict, builtins: set[str], mnemonics) -> li
     from ..diag import did_you_mean
     from ..isa.table import BY_NAME
     from ..syntax import ast as A
+    from ..syntax.parser import KEYWORDS
     from .codes import diag
     from .unsupported import TRANSCENDENTAL
 
@@ -109,7 +110,8 @@ def check_unexpanded_fn(fn, globals_: dict, builtins: set[str], mnemonics) -> li
                 ins = BY_NAME.get(s.mnemonic)
                 if ins is None:
                     out.append(diag("E0201", f"unknown instruction '{s.mnemonic}'",
-                                    s.mnem_span, did_you_mean(s.mnemonic, mnemonics),
+                                    s.mnem_span,
+                                    did_you_mean(s.mnemonic, [*mnemonics, *KEYWORDS]),
                                     f"in inline fn '{fn.name}' (never called)"))
                     continue
                 for kind, op in zip(ins.operands, s.operands):

@@ -17,8 +17,8 @@ TRANSCENDENTAL = {"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", 
                   "tanh", "sqrt", "cbrt", "log", "log2", "log10", "ln", "exp", "exp2",
                   "pow", "hypot", "floor", "ceil", "round", "div", "mod", "recip"}
 
-_NEWTON = ("build it from + - * and shifts: programs/lib/fixed.uc has recip12 "
-           "(Newton-Raphson reciprocal) and polynomial helpers")
+_NEWTON = ("build it from + - * and shifts: the library's fixed.uc (include <fixed.uc>) "
+           "has recip12 (Newton-Raphson reciprocal) and polynomial helpers")
 
 
 def _fx_hint(v: Fraction) -> str:

@@ -7,8 +7,9 @@ import re
 from ..check.codes import err
 from ..check.limits import check_port_count
 from ..check.names import check_new_name, reserved_why
-from ..diag import DiagnosticError, Span
+from ..diag import DiagnosticError, Span, did_you_mean
 from ..ir import Port, Register
+from ..library import find_include
 from ..syntax import ast as A
 from .scope import Silent, Sym
 
@@ -106,12 +107,23 @@ class DeclMixin:
                                f"bound", vt.span)
         return lo, hi
 
+    def reported_range(self, vt, full: tuple[int, int], what: str
+                       ) -> tuple[int, int] | None:
+        """``value_range(vt, full, full, what)``; None when the type is bad (reported)."""
+        try:
+            return self.value_range(vt, full, full, what)
+        except Silent:
+            return None
+        except DiagnosticError as e:
+            self.report(e)
+            return None
+
     def declare_port(self, d: A.PortDecl) -> None:
         check_new_name(self.scopes, d.name, d.name_span, local=False)
         ports = self.inputs if d.direction == "in" else self.outputs
         pr = self.profile.payload_range
         self.scopes.globals[d.name] = Sym("poison", d.name, d.name_span)
-        lo, hi = self.value_range(d.vtype, pr, pr, "payload")
+        lo, hi = self.reported_range(d.vtype, pr, "payload") or pr
         idx = len(ports)
         ports.append(Port(d.name, idx, d.direction, lo, hi, d.span))
         self.scopes.globals[d.name] = Sym(d.direction, d.name, d.name_span, index=idx)
@@ -123,19 +135,30 @@ class DeclMixin:
         check_new_name(self.scopes, d.name, d.name_span, local=False)
         self.scopes.globals[d.name] = Sym("poison", d.name, d.name_span)
         sr = self.profile.state_range
-        lo, hi = self.value_range(d.vtype, sr, sr, "register")
-        init = 0
+        declared = self.reported_range(d.vtype, sr, "register")
+        lo, hi = declared or sr
+        # a bad type or initial value is reported and the register is declared anyway,
+        # so the code that uses it is still checked
+        init: int | None = 0
         if d.init is not None:
-            init = self.const_value(d.init)
-            if init is None:
-                raise err("E0310", f"the initial value of {d.kind} '{d.name}' must be a "
-                                   f"constant expression", d.init.span)
-        if not lo <= init <= hi:
+            try:
+                init = self.const_value(d.init)
+                if init is None:
+                    raise err("E0310", f"the initial value of {d.kind} '{d.name}' must be "
+                                       f"a constant expression", d.init.span)
+            except Silent:
+                init = None
+            except DiagnosticError as e:
+                self.report(e)
+                init = None
+        if init is not None and declared is not None and not lo <= init <= hi:
             what = "initial value" if d.kind == "state" else "default value"
             sp = d.init.span if d.init is not None else d.span
-            raise err("E0308", f"{what} {init} of {d.kind} '{d.name}' is outside its "
-                               f"declared range {lo}..{hi}", sp,
-                      "" if d.init is not None else f"without '= value' the {what} is 0")
+            self.report(err("E0308", f"{what} {init} of {d.kind} '{d.name}' is outside its "
+                                     f"declared range {lo}..{hi}", sp,
+                            "" if d.init is not None else
+                            f"without '= value' the {what} is 0"))
+        init = min(max(init or 0, lo), hi)
         idx = len(self.registers)
         if idx >= self.profile.registers:
             raise err("E0402", f"out of registers: {d.kind} '{d.name}' would be register "
@@ -150,8 +173,15 @@ class DeclMixin:
         if not d.path or any(ord(c) < 32 for c in d.path):
             raise err("E0601", f"cannot include {d.path!r}: not a valid file name",
                       d.path_span)
-        base = os.path.dirname(d.span.file)
-        path = os.path.normpath(os.path.join(base, d.path))
+        path, tried = find_include(d.path, d.span.file, d.library, self.search)
+        self.include_misses.extend(p for p in tried if p != path)
+        if path is None:
+            shown = f"<{d.path}>" if d.library else f"'{d.path}'"
+            raise err("E0601", f"cannot include {shown}: no such file", d.path_span,
+                      "looked for " + ", ".join(tried),
+                      _nearest(d.path, d.span.file, d.library, self.search),
+                      "" if d.library else "a quoted include is looked for beside the "
+                      "including file, then on the search path (-I, UCC_PATH, the library)")
         try:
             key = os.path.realpath(path)
         except (OSError, ValueError):
@@ -164,11 +194,6 @@ class DeclMixin:
                       "an included file may not include itself, directly or indirectly")
         if key in self.included:
             return                                # each file is included once
-        if not os.path.isfile(path):
-            what = "not a file" if os.path.exists(path) else "no such file"
-            raise err("E0601", f"cannot include '{d.path}': {what}", d.path_span,
-                      f"looked for {path} (include paths are relative to the including "
-                      f"file)")
         if len(self.include_stack) > 32:
             raise err("E0103", "includes nested too deeply (limit 32)", d.span)
         text = self.read_source(path, d.path_span)
@@ -181,6 +206,21 @@ class DeclMixin:
             self.declare_items(mod, included_from=d.span)
         finally:
             self.include_stack.pop()
+
+
+def _nearest(name: str, including_file: str, library: bool, search: list[str]) -> str:
+    """A did-you-mean note: the .uc files beside ``name``'s spelling in every folder an
+    include of it searches."""
+    sub = os.path.dirname(name)
+    folders = ([] if library else [os.path.dirname(including_file)]) + list(search)
+    found = []
+    for folder in folders:
+        try:
+            found += [os.path.join(sub, f) for f in os.listdir(os.path.join(folder, sub))
+                      if f.endswith(".uc")]
+        except (OSError, ValueError):
+            continue
+    return did_you_mean(name, sorted(found))
 
 
 def _describe(item) -> str:

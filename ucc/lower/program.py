@@ -20,6 +20,7 @@ from ..diag import SOURCES, Diagnostic, DiagnosticError, Span
 from ..ir import Label, LoweredProgram, MInstr
 from ..isa.kernels import Scalar
 from ..isa.table import BY_NAME, MNEMONICS
+from ..library import search_path
 from ..profile import Profile
 from ..syntax import ast as A
 from ..syntax.parser import parse
@@ -33,8 +34,10 @@ MAX_SOURCE_BYTES = 262_144     # 256 KiB: far beyond any neuron program (<= prog
 
 
 class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
-    def __init__(self, profile: Profile):
+    def __init__(self, profile: Profile, include_dirs=()):
         self.profile = profile
+        self.search = search_path(include_dirs)   # where includes are looked for
+        self.include_misses: list[str] = []       # paths an include tried and did not find
         self.kernel = Scalar.for_profile(profile)
         self.isa = BY_NAME
         self.scopes = Scopes()

@@ -13,6 +13,7 @@ from ..diag import DiagnosticError, did_you_mean
 from ..ir import MInstr
 from ..isa.table import MNEMONICS
 from ..syntax import ast as A
+from ..syntax.parser import KEYWORDS
 from .consts import ALL_BUILTINS, BUILTINS
 from .scope import Frame, Silent, Sym
 
@@ -215,7 +216,7 @@ class StmtMixin:
     def lower_raw(self, s: A.Raw) -> None:
         ins = self.isa.get(s.mnemonic)
         if ins is None:
-            notes = [did_you_mean(s.mnemonic, MNEMONICS)]
+            notes = [did_you_mean(s.mnemonic, MNEMONICS + KEYWORDS)]
             sym = self.scopes.lookup(s.mnemonic)
             if sym is not None and sym.kind != "fn":
                 notes.append(f"'{s.mnemonic}' is {sym.a_what()}; assign with "

@@ -175,6 +175,7 @@ class FnDecl(Decl):
 class Include(Decl):
     path: str
     path_span: Span
+    library: bool = False        # <name.uc>: the search path only
 
 
 @dataclass

@@ -5,6 +5,7 @@ ends in a Python exception (see ``tests/frontend/test_fuzz.py``).
 """
 from __future__ import annotations
 
+import difflib
 import re
 import threading
 from fractions import Fraction
@@ -15,7 +16,7 @@ from lark.exceptions import (LarkError, UnexpectedCharacters, UnexpectedEOF,
                              UnexpectedInput, UnexpectedToken)
 
 from ..check.codes import err
-from ..diag import Span
+from ..diag import Span, did_you_mean
 from . import ast as A
 
 GRAMMAR = Path(__file__).resolve().parent.parent / "grammar" / "uc.lark"
@@ -26,6 +27,9 @@ MAX_LITERAL_CHARS = 80    # longer number literals cannot fit any register (E030
 MAX_EXPONENT = 60         # |e| in a decimal literal's exponent
 
 
+_STMT_END = ("_NL", "_SEMI", "LBRACE", "RBRACE")     # a statement starts after these
+
+
 class PostLex:
     """Newline handling and CALLNAME retyping between the lexer and the parser."""
 
@@ -33,8 +37,25 @@ class PostLex:
 
     def __init__(self, path: str):
         self.path = path
+        self.open: list[Token] = []
+        self.stmt: list[Token] = []
+        self.prev: Token | None = None
+        self.last: Token | None = None
 
     def process(self, stream):
+        """The tokens for the parser; remembers the first two tokens of the current
+        statement (``stmt``) and the last two tokens handed out (``prev``, ``last``:
+        ``last`` is the one a syntax error is about), for error notes."""
+        self.stmt, self.prev, self.last = [], None, None
+        for tok in self._process(stream):
+            if self.last is None or self.last.type in _STMT_END:
+                self.stmt = []
+            if len(self.stmt) < 2:
+                self.stmt.append(tok)
+            self.prev, self.last = self.last, tok
+            yield tok
+
+    def _process(self, stream):
         self.open = []     # the '(' tokens not closed yet (for error notes)
         depth = 0
         nl = None          # a pending (collapsed) newline
@@ -102,7 +123,7 @@ def _tok_span(path: str, tok: Token) -> Span:
 
 
 _DESCR = {"NAME": "a name", "CALLNAME": "a function name", "INT": "an integer",
-          "FLOAT": "a decimal number", "STRING": "a string", "_NL": "end of line",
+          "FLOAT": "a decimal number", "STRING": "a string", "LIBPATH": "a <library file>", "_NL": "end of line",
           "_SEMI": "';'", "$END": "end of file"}
 
 
@@ -170,6 +191,9 @@ def _parse_locked(text: str, path: str) -> A.Module:
                 (tok.type == "STAR" and sp0 > 0 and text.startswith("/*", sp0 - 1)):
             raise err("E0106", "unexpected end of file inside a block comment: this '/*' "
                       "is never closed with '*/'", _tok_span(path, tok)) from None
+        hint = _word_hint(tok, set(e.expected), lark, path)
+        if hint is not None:
+            raise hint from None
         notes = []
         if tok.type == "EQ" and ({"EQEQ", "LBRACE", "RPAR"} & set(e.expected)):
             notes.append("'=' assigns; compare with '=='")
@@ -177,11 +201,6 @@ def _parse_locked(text: str, path: str) -> A.Module:
         if opened and "RPAR" in e.expected:
             o = opened[-1]
             notes.append(f"the '(' at {path}:{o.line}:{o.column} is not closed")
-        line_text = text.split("\n")[(tok.line or 1) - 1] if tok.line else ""
-        first = line_text.split()[0] if line_text.split() else ""
-        if first in ("while", "for", "loop", "do", "until"):
-            notes.append("there are no loops: branches go forward only (a program runs to "
-                         "completion once per step); unroll the loop")
         if tok.type in ("PLUS", "MINUS", "STAR", "BAR", "AMP", "CARET", "SHL", "SHR") \
                 and text.startswith("=", (tok.end_pos or 0)):
             notes.append(f"there are no compound assignments: write x = x {tok.value} ...")
@@ -208,6 +227,84 @@ def _parse_locked(text: str, path: str) -> A.Module:
                                                      getattr(e, "column", 1) or 1)) from None
     _check_depth(tree, path)
     return Converter(path).module(tree, text)
+
+
+# ---------------------------------------------------------------- misspelled words
+KEYWORDS = tuple(re.findall(r'^[A-Z]+: "([a-z]+)"$', GRAMMAR.read_text(encoding="utf-8"),
+                            re.M))
+
+_LOOPS = ("there are no loops: branches go forward only (a program runs to completion "
+          "once per step); unroll the loop")
+_ELSE_IF = "write 'else if'"
+_FN = "a function is written 'inline fn name(a, b) { ... }'"
+# words of other languages that are not .uc keywords, and what to write instead
+FOREIGN = {
+    "elif": _ELSE_IF, "elsif": _ELSE_IF, "elseif": _ELSE_IF,
+    "def": _FN, "function": _FN, "func": _FN, "fun": _FN,
+    "while": _LOOPS, "for": _LOOPS, "loop": _LOOPS, "do": _LOOPS, "until": _LOOPS,
+    "var": "declare a temporary with 'let' (or a register kept between steps with "
+           "'state')",
+    "import": "write 'include \"file.uc\"'",
+}
+OPERATOR_WORDS = {"and": "&&", "or": "||", "not": "!"}
+
+
+def _word_hint(tok: Token, expected: set[str], lark: Lark, path: str):
+    """A diagnostic for a syntax error caused by a misspelled keyword or by a word of
+    another language (Python's ``elif``, ``and``, a trailing ``:``), with the caret on
+    the word; None when the error is something else."""
+    from ..isa.table import MNEMONICS
+    pl = lark.options.postlex
+    stmt, prev = list(getattr(pl, "stmt", [])), getattr(pl, "prev", None)
+    head = stmt[0] if stmt else None
+    names = ("NAME", "CALLNAME")
+    # `a and b`, `not a`: the logical operators are symbols
+    for w in (tok, prev):
+        if w is not None and w.type in names and str(w) in OPERATOR_WORDS and \
+                w is not head:
+            return err("E0101", f"'{w}' is not an operator", _tok_span(path, w),
+                       f"write '{OPERATOR_WORDS[str(w)]}' for '{w}' (the logical "
+                       f"operators are '&&', '||' and '!')")
+    # the first word of a statement: `stat v: 0..10`, `iff v > 1 {`, `elif`, `def f()`
+    if head is not None and head is not tok and head.type in names and \
+            str(head) not in MNEMONICS and \
+            not (len(stmt) > 1 and stmt[1].type in ("EQ", "COLON")):
+        why = _not_a_keyword(str(head), stmt[1] if len(stmt) > 1 else None)
+        if why:
+            return err("E0101", f"'{head}' is not a keyword", _tok_span(path, head), why)
+    # a word where a keyword is expected: `} esle {`, `inline fun f()`, `} elif`
+    if tok.type in names:
+        if str(tok) in FOREIGN:
+            return err("E0101", f"'{tok}' is not a keyword", _tok_span(path, tok),
+                       FOREIGN[str(tok)])
+        kws = [_describe(t, lark).strip("'") for t in sorted(expected)]
+        note = did_you_mean(str(tok), [k for k in kws if k in KEYWORDS])
+        if note:
+            return err("E0101", f"'{tok}' is not a keyword", _tok_span(path, tok), note)
+    # Python's `if x:` / `else:`
+    if tok.type == "COLON" and "LBRACE" in expected and head is not None and \
+            head.type in ("IF", "ELSE", "INLINE"):
+        return err("E0101", "unexpected ':'; a block is written in braces",
+                   _tok_span(path, tok), "write '{' here and close the block with '}' "
+                   "(a block takes no ':'; indentation means nothing)")
+    return None
+
+
+# the keyword that a statement's second token says it starts with
+_FOLLOWED_BY = {"FN": "inline", "STRING": "include", "LIBPATH": "include"}
+
+
+def _not_a_keyword(word: str, after: Token | None) -> str:
+    """What to write instead of ``word`` at the start of a statement (followed by the
+    token ``after``), or ''."""
+    if word in FOREIGN:
+        return FOREIGN[word]
+    note = did_you_mean(word, KEYWORDS)
+    if note:
+        kw = _FOLLOWED_BY.get(after.type) if after is not None else None
+        return did_you_mean(word, [kw]) or note if kw else note
+    close = difflib.get_close_matches(word, list(FOREIGN), n=1, cutoff=0.75)
+    return FOREIGN[close[0]] if close else ""
 
 
 def _unclosed(lark: Lark, path: str) -> str:
@@ -362,7 +459,7 @@ class Converter:
 
     def d_include_decl(self, t):
         s = t.children[1]
-        return A.Include(self.span(t), str(s)[1:-1], self.span(s))
+        return A.Include(self.span(t), str(s)[1:-1], self.span(s), s.type == "LIBPATH")
 
     def d_label(self, t):
         name = t.children[0]

@@ -1,12 +1,13 @@
 // fixed.uc — fixed-point helpers for .uc programs (Q12: 4096 = 1.0).
 //
-//     include "lib/fixed.uc"        // path relative to the including file
+//     include <fixed.uc>            // the standard library (docs/stdlib.md)
 //
 // The ISA has no division, no floating point and no transcendental functions, so
 // programs build them from + - * and shifts, with the rounding of every step chosen
 // explicitly (mulshr / shr_round round to nearest).  Everything here is an inline fn:
 // it is expanded at each call, its parameters and lets are temporaries of the caller.
-// Tested numerically in tests/frontend/test_fixed.py (straight-line ISA evaluation).
+// Tested numerically in tests/frontend/test_fixed.py (straight-line ISA evaluation)
+// and tests/stdlib/.
 
 const Q12_ONE = 4096
 const Q12_TWO = 8192
@@ -80,4 +81,42 @@ inline fn recip12n(b) {
         y = shr_round(y, -k)
     }
     return y
+}
+
+// mul12(a, b): a * b / 4096 rounded to nearest (ties toward +inf), saturating: the
+// product of two Q12 numbers.  One mulshr.
+inline fn mul12(a, b) {
+    return mulshr(a, b, 12)
+}
+
+// mul_trunc(a, b, n): a * b / 2^n rounded toward zero (n a constant, 1..23): the
+// rounding of Loihi's decays.  Exact whenever |a * b / 2^n| < 2^23, so always for a
+// decay factor 0 <= b <= 2^n.  The floor of the exact product (mulsh), plus one where
+// the product is negative and not a multiple of 2^n (its low n bits, from mod_mul).
+inline fn mul_trunc(a, b, n) {
+    let y = mulsh(a, b, n)
+    if y < 0 && zext(mod_mul(a, b), n) != 0 {
+        y = sat_add(y, 1)
+    }
+    return y
+}
+
+// sat_add3(a, b, c): a + b + c clipped once to the state range, as if the sum were
+// formed exactly.  (Two saturating adds in a row can differ: sat_add(sat_add(a, b), c)
+// loses what a + b overshot.)  The pair with opposite signs is added first: its sum
+// always fits, so only the last add can saturate.
+inline fn sat_add3(a, b, c) {
+    let s = 0
+    if (a ^ b) < 0 {
+        s = sat_add(sat_add(a, b), c)      // lint: allow W0401 (a + b fits)
+    } else {
+        s = sat_add(sat_add(a, c), b)      // lint: allow W0401 (a + c fits, or one sign)
+    }
+    return s
+}
+
+// sat_bits(v, n): v saturated to the signed n-bit range -2^(n-1)..2^(n-1)-1 (n a
+// constant, 1..24).
+inline fn sat_bits(v, n) {
+    return min(max(v, -(1 << (n - 1))), (1 << (n - 1)) - 1)
 }

@@ -1,0 +1,1 @@
+parm gain: 0..100 = 1    // error[E0101] col=1 note="did you mean 'param'?"
