@@ -92,9 +92,14 @@ def main(out: Path, exact: bool = False, fresh: bool = False) -> None:
     ]
     if fresh:
         pops = [p for p in pops if p[0] not in ("OR0", "OR1")]
+    # `# lint: allow` comments (docs/netlint.md) on the lines `ucc lint` points at: what
+    # this circuit intends and the network lint cannot know, each with its reason
+    allow = {"Cp": "W1605 W1606: restart, hold, x_out, x_dot_out are for ucc/envs"}
+    if not exact:
+        allow["Op"] = "W1605: g_write, arm are the exact write's (qlearn-exact.yaml)"
     for name, prog, size, extra in pops:
         w(f"  {name}:")
-        w(f"    program: {prog}")
+        w(f"    program: {prog}" + (f"    # lint: allow {allow[name]}" if name in allow else ""))
         w(f"    size: {size}")
         for section, vals in extra.items():
             w(f"    {section}:")
@@ -103,7 +108,7 @@ def main(out: Path, exact: bool = False, fresh: bool = False) -> None:
     w("")
     w("connections:")
 
-    def conn(src, dst, ctype, weight, pre=None, post=None, name=None, extra=()):
+    def conn(src, dst, ctype, weight, pre=None, post=None, name=None, extra=(), comment=""):
         parts = [f"from: {src}", f"to: {dst}", f"type: {ctype}", f"weight: {weight}"]
         if pre is not None:
             parts.append(f"pre: {flow(pre)}")
@@ -111,7 +116,8 @@ def main(out: Path, exact: bool = False, fresh: bool = False) -> None:
             parts.append(f"post: {flow(post)}")
         if name:
             parts.insert(0, f"name: {name}")
-        w("  - {" + ", ".join(parts) + "}" if not extra else "  - " + parts[0])
+        w(("  - {" + ", ".join(parts) + "}" if not extra else "  - " + parts[0])
+          + (f"  # {comment}" if comment else ""))
         for e in extra:
             w(e)
 
@@ -157,7 +163,7 @@ def main(out: Path, exact: bool = False, fresh: bool = False) -> None:
     w("  # T1: the one-hot input reads the Q-table; Rc sends epsilon and alpha")
     w("  - name: qtable")
     w("    from: Ip.s")
-    w("    to: Op.q")
+    w("    to: Op.q                       # lint: allow W1602: Ip is one-hot: q is one weight")
     w("    type: dense")
     w("    weight: -127                   # Table II: Q initialised to -127")
     w("    learning:")
@@ -195,7 +201,9 @@ def main(out: Path, exact: bool = False, fresh: bool = False) -> None:
     if not fresh:
         conn("OR1.held_out", "Ot.value", "one_to_one", 1)
     w("  # T5: y1 = new - old to the output layer (its learning trace)")
-    conn("Wu.y", "Op.y", "one_to_one", 1)
+    conn("Wu.y", "Op.y", "one_to_one", 1,
+         comment="" if exact else "lint: allow W1602: |y| = |new - old| <= 34, as Wu's new "
+                                  "is clamp(U + old) of the same old (|U| <= 33)")
     if exact:
         conn("Wu.arm", "Op.arm", "one_to_one", 1)
     w("  # T6: S_t+1 to S_t; S_t (the previous state) to the input layer")
@@ -236,12 +244,13 @@ def infer(out: Path) -> None:
         "",
         "populations:",
         "  G:",
-        "    program: gate.uc",
+        "    program: gate.uc    # lint: allow W1605: inhibit: no rate calculator halts the ring",
         "    size: 4",
         "    init:",
         "      kick: [0, 0, 0, 1]",
         "  Cp:",
-        "    program: cartpole.uc",
+        ("    program: cartpole.uc    # lint: allow W1605 W1606: hold, x_out, x_dot_out are "
+         "for ucc/envs"),
         "    size: 1",
         "    init:",
         '      seed: "(seed * 2654435761 + 12345) % 8388608"',
@@ -254,10 +263,10 @@ def infer(out: Path) -> None:
         f"      om_lo: {flow([c[1][0] for c in cells])}",
         f"      om_hi: {flow([c[1][1] for c in cells])}",
         "  Op:",
-        "    program: output.uc",
+        "    program: output.uc    # lint: allow W1605: g_trace, g_write, y, arm: no learning here",
         "    size: 2",
         "  As:",
-        "    program: action_select.uc",
+        "    program: action_select.uc    # lint: allow W1605: override: greedy, no random action",
         "    size: 1",
         "    init:",
         '      seed: "(seed * 69069 + 4242) % 8388608"',
@@ -276,7 +285,8 @@ def infer(out: Path) -> None:
         "  - {from: Cp.theta_out, to: Ip.theta, type: dense, weight: 1}",
         "  - {from: Cp.theta_dot_out, to: Ip.omega, type: dense, weight: 1}",
         "  - {from: Cp.reward_out, to: Ep.reward, type: dense, weight: 1}",
-        "  - {name: qtable, from: Ip.s, to: Op.q, type: dense, weight: -127}",
+        ("  - {name: qtable, from: Ip.s, to: Op.q, type: dense, weight: -127}  "
+         "# lint: allow W1602: Ip is one-hot: q is one weight"),
         "  - {from: Op.qout, to: As.qdiff, type: dense, weight: [[-1, 1]]}",
         "  - {from: As.action, to: Cp.action, type: dense, weight: 1}",
         "  - {from: Ep.restart, to: Cp.restart, type: dense, weight: 1}",

@@ -29,10 +29,10 @@ if g_trace != 0 {
         target = y
         armed = 1
     } else {
-        trace(1, y)
+        trace(1, y)      // lint: allow W1604: |new - old| <= 34 (weight_trace.uc); exact write: 0
     }
 }
 if g_write != 0 && armed != 0 {
-    trace(1, target - q)
+    trace(1, target - q)     // lint: allow W1604: the paper's limit, |new - q| <= 63 (learning.md)
     armed = 0
 }

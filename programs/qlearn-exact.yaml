@@ -15,7 +15,7 @@ populations:
     init:
       kick: [0, 0, 0, 0, 0, 0, 0, 0, 1]
   Cp:
-    program: cartpole.uc
+    program: cartpole.uc    # lint: allow W1605 W1606: restart, hold, x_out, x_dot_out are for ucc/envs
     size: 1
     init:
       seed: "(seed * 2654435761 + 12345) % 8388608"
@@ -163,7 +163,7 @@ connections:
   # T1: the one-hot input reads the Q-table; Rc sends epsilon and alpha
   - name: qtable
     from: Ip.s
-    to: Op.q
+    to: Op.q                       # lint: allow W1602: Ip is one-hot: q is one weight
     type: dense
     weight: -127                   # Table II: Q initialised to -127
     learning:

@@ -8,12 +8,12 @@ seed: 1
 
 populations:
   G:
-    program: gate.uc
+    program: gate.uc    # lint: allow W1605: inhibit: no rate calculator halts the ring
     size: 4
     init:
       kick: [0, 0, 0, 1]
   Cp:
-    program: cartpole.uc
+    program: cartpole.uc    # lint: allow W1605 W1606: hold, x_out, x_dot_out are for ucc/envs
     size: 1
     init:
       seed: "(seed * 2654435761 + 12345) % 8388608"
@@ -26,10 +26,10 @@ populations:
       om_lo: [-8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048]
       om_hi: [-2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607]
   Op:
-    program: output.uc
+    program: output.uc    # lint: allow W1605: g_trace, g_write, y, arm: no learning here
     size: 2
   As:
-    program: action_select.uc
+    program: action_select.uc    # lint: allow W1605: override: greedy, no random action
     size: 1
     init:
       seed: "(seed * 69069 + 4242) % 8388608"
@@ -48,7 +48,7 @@ connections:
   - {from: Cp.theta_out, to: Ip.theta, type: dense, weight: 1}
   - {from: Cp.theta_dot_out, to: Ip.omega, type: dense, weight: 1}
   - {from: Cp.reward_out, to: Ep.reward, type: dense, weight: 1}
-  - {name: qtable, from: Ip.s, to: Op.q, type: dense, weight: -127}
+  - {name: qtable, from: Ip.s, to: Op.q, type: dense, weight: -127}  # lint: allow W1602: Ip is one-hot: q is one weight
   - {from: Op.qout, to: As.qdiff, type: dense, weight: [[-1, 1]]}
   - {from: As.action, to: Cp.action, type: dense, weight: 1}
   - {from: Ep.restart, to: Cp.restart, type: dense, weight: 1}

@@ -13,7 +13,7 @@ populations:
     init:
       kick: [0, 0, 0, 0, 0, 0, 0, 0, 1]
   Cp:
-    program: cartpole.uc
+    program: cartpole.uc    # lint: allow W1605 W1606: restart, hold, x_out, x_dot_out are for ucc/envs
     size: 1
     init:
       seed: "(seed * 2654435761 + 12345) % 8388608"
@@ -26,7 +26,7 @@ populations:
       om_lo: [-8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, -8388608, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048]
       om_hi: [-2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607, -2048, -1638, -1229, -819, -410, 0, 410, 819, 1229, 1638, 2048, 8388607]
   Op:
-    program: output.uc
+    program: output.uc    # lint: allow W1605: g_write, arm are the exact write's (qlearn-exact.yaml)
     size: 2
   St1:
     program: relay.uc
@@ -159,7 +159,7 @@ connections:
   # T1: the one-hot input reads the Q-table; Rc sends epsilon and alpha
   - name: qtable
     from: Ip.s
-    to: Op.q
+    to: Op.q                       # lint: allow W1602: Ip is one-hot: q is one weight
     type: dense
     weight: -127                   # Table II: Q initialised to -127
     learning:
@@ -192,7 +192,7 @@ connections:
   - {from: Ot.held_out, to: Wu.qold, type: one_to_one, weight: 1}
   - {from: OR1.held_out, to: Ot.value, type: one_to_one, weight: 1}
   # T5: y1 = new - old to the output layer (its learning trace)
-  - {from: Wu.y, to: Op.y, type: one_to_one, weight: 1}
+  - {from: Wu.y, to: Op.y, type: one_to_one, weight: 1}  # lint: allow W1602: |y| = |new - old| <= 34, as Wu's new is clamp(U + old) of the same old (|U| <= 33)
   # T6: S_t+1 to S_t; S_t (the previous state) to the input layer
   - {from: St1.held_out, to: St.value, type: one_to_one, weight: 1}
   - {from: St.held_out, to: Ip.theta, type: dense, weight: 1, pre: [0]}

@@ -18,7 +18,7 @@ seed: 1
 
 populations:
   G:
-    program: gate.uc
+    program: gate.uc        # lint: allow W1605: inhibit: nothing halts this ring
     size: 9
     init: {kick: [1, 0, 0, 0, 0, 0, 0, 0, 0]}
   Rn:
@@ -49,7 +49,7 @@ connections:
     weight: -127
     learning:
       rule: ["dt = 2*u0*y1 - u0*t", "dw = 2^-1*x0*t"]
-  - {from: Op.q_out, to: Wu.q, type: one_to_one, weight: 1}
+  - {from: Op.q_out, to: Wu.q, type: one_to_one, weight: 1}   # lint: allow W1602: Ip is one-hot: q is one weight
   - {from: G.fire, to: Wu.gate, type: dense, pre: [3], weight: 1}
   - {from: Wu.dy_out, to: Op.dy, type: one_to_one, weight: 1}
   - {from: G.fire, to: Op.set, type: dense, pre: [4], weight: 1}

@@ -16,7 +16,7 @@ populations:
     program: demo/onehot.uc
     size: 4
   Op:
-    program: demo/qout.uc
+    program: demo/qout.uc   # lint: allow W1605 W1606: 4 steps: y1 is never cleared; the probe is last_q
     size: 2
 
 connections:

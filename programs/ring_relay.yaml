@@ -10,7 +10,7 @@ seed: 1
 
 populations:
   G:
-    program: gate.uc
+    program: gate.uc        # lint: allow W1605: inhibit: nothing halts this ring
     size: 9
     init:
       kick: [1, 0, 0, 0, 0, 0, 0, 0, 0]   # G0 starts the ring

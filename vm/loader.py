@@ -12,14 +12,17 @@ import numpy as np
 
 from ucc import cache as load_cache
 from ucc.backend import objfile
-from ucc.diag import Diagnostic, DiagnosticError, Span, did_you_mean, error
+from ucc.diag import (Diagnostic, DiagnosticError, Span, did_you_mean, did_you_mean_file,
+                      error)
 from ucc.profile import Profile, ProfileError, load_profile
 
 from . import initexpr
+from .probes import load_probe
 from .program import Program, load_program, resolve_register
-from .rule import Rule, parse_rule
+from .rule import MAX_EPOCH, MAX_TAU, ORDER, Rule, parse_rule
+from .semantics import decay_multiplier
 from .spec import (Connection, Gating, Init, Inject, Learning, Network, Population,
-                   resolve_probe)
+                   SpikeTrace)
 from .yamlnode import Y, compose
 
 TOP_KEYS = ("profile", "populations", "connections", "gating", "probes", "inject",
@@ -27,17 +30,23 @@ TOP_KEYS = ("profile", "populations", "connections", "gating", "probes", "inject
 POP_KEYS = ("program", "size", "params", "init")
 CONN_KEYS = ("from", "to", "type", "weight", "pre", "post", "learning", "name")
 CONN_TYPES = ("one_to_one", "dense", "explicit", "ring")
-LEARN_KEYS = ("rule", "rounding", "tag")
+TRACE_KEYS = tuple(f"{n}_{k}" for n in ("x1", "x2", "y1", "y2", "y3")
+                   for k in ("impulse", "tau"))
+LEARN_KEYS = ("rule", "rounding", "tag", "t_epoch", "delay", "bap") + TRACE_KEYS
 MAX_SYNAPSES = 1 << 24
 
 
-def load_network(path: str | Path, profile: Profile | None = None) -> Network:
+def load_network(path: str | Path, profile: Profile | None = None,
+                 include_dirs=()) -> Network:
+    """``include_dirs``: the ``-I`` folders where the programs' includes are looked for
+    (before ``$UCC_PATH`` and the standard library, ucc.library)."""
     path = Path(path)
     file = str(path)
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
-        raise error("E1100", f"{file}: no such network file") from None
+        raise error("E1100", f"{file}: no such network file", None,
+                    did_you_mean_file(file)) from None
     except OSError as e:
         raise error("E1100", f"{file}: cannot read network file: {e.strerror}") from None
     try:
@@ -47,10 +56,11 @@ def load_network(path: str | Path, profile: Profile | None = None) -> Network:
                              f"{e.start})", Span(file, 1, 1)) from None
     if "\x00" in text:
         raise error("E1101", f"{file}: not a YAML network file (binary data)", Span(file, 1, 1))
-    return loads_network(text, file, profile)
+    return loads_network(text, file, profile, include_dirs)
 
 
-def loads_network(text: str, file: str = "<net>", profile: Profile | None = None) -> Network:
+def loads_network(text: str, file: str = "<net>", profile: Profile | None = None,
+                  include_dirs=()) -> Network:
     root = compose(text, file)
     top = root.fields(("populations",), TOP_KEYS, "a network (a mapping with 'populations')")
     base = Path(file).parent
@@ -66,7 +76,7 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
     net = Network(file=file, profile=profile)
     cache: dict[str, Program] = {}
     for name, y in top["populations"].mapping("a mapping of population names").items():
-        net.populations[name] = _population(name, y, net, base, cache)
+        net.populations[name] = _population(name, y, net, base, cache, include_dirs)
     if not net.populations:
         raise top["populations"].err("E1106", "a network needs at least one population")
     if "connections" in top:
@@ -79,11 +89,7 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
         net.gating = Gating(pop, g["period"].integer(1, None))
     if "probes" in top:
         for y in top["probes"].items():
-            key = y.string("a probe 'POP.NAME'")
-            try:
-                net.probes.append(resolve_probe(net, key))
-            except KeyError as e:
-                raise y.err("E1120", e.args[0]) from None
+            load_probe(y, net)
     if "inject" in top:
         for y in top["inject"].items():
             net.injects.append(_inject(y, net))
@@ -107,14 +113,26 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
 
 
 # ---------------------------------------------------------------- populations
-def _program(y: Y, net: Network, base: Path, cache: dict) -> Program:
-    rel = y.string("a program path (.uc or .ucx)")
-    p = (base / rel)
+def _template(y: Y, rel: str) -> Path:
+    """The library template ``<NAME>`` names (``ucc new --from NAME``'s programs)."""
+    from ucc import library
+    name = rel[1:-1] if rel.endswith(">") else rel[1:]
+    names = library.template_names()
+    if not rel.endswith(">") or name not in names:
+        raise y.err("E1111", f"program '{rel}': no such library template",
+                    did_you_mean(name, names) or f"templates: {', '.join(names)}")
+    return Path(library.template_path(name))
+
+
+def _program(y: Y, net: Network, base: Path, cache: dict, include_dirs=()) -> Program:
+    rel = y.string("a program path (.uc or .ucx), or <TEMPLATE> from the library")
+    p = _template(y, rel) if rel.startswith("<") else base / rel
     key = str(p.resolve()) if p.exists() else str(p)
     if key in cache:
         return cache[key]
     if not p.exists():
-        raise y.err("E1111", f"program '{rel}' not found (looked for {p})")
+        raise y.err("E1111", f"program '{rel}' not found (looked for {p})",
+                    did_you_mean_file(p, rel))
     try:
         if p.suffix == ".uc":
             try:
@@ -122,7 +140,7 @@ def _program(y: Y, net: Network, base: Path, cache: dict) -> Program:
             except ImportError:
                 raise y.err("E1112", f"cannot compile '{rel}': the .uc front end is not "
                                      "installed; give a compiled .ucx") from None
-            obj = compile_file_cached(str(p), net.profile)
+            obj = compile_file_cached(str(p), net.profile, include_dirs)
         elif p.suffix == ".ucx":
             obj = objfile.load(p)
             if obj.profile != net.profile.name:
@@ -139,9 +157,10 @@ def _program(y: Y, net: Network, base: Path, cache: dict) -> Program:
     return prog
 
 
-def _population(name: str, y: Y, net: Network, base: Path, cache: dict) -> Population:
+def _population(name: str, y: Y, net: Network, base: Path, cache: dict,
+                include_dirs=()) -> Population:
     f = y.fields(("program", "size"), POP_KEYS)
-    prog = _program(f["program"], net, base, cache)
+    prog = _program(f["program"], net, base, cache, include_dirs)
     size = f["size"].integer(1, net.profile.neurons_per_core * net.profile.cores_per_chip,
                              "a positive integer")
     pop = Population(name, prog, size)
@@ -307,11 +326,11 @@ def _connection(y: Y, net: Network) -> Connection:
         raise f["name"].err("E1122", f"connection name '{name}' is used twice")
     conn = Connection(name, pre.name, pre_port, post.name, post_port, W, M)
     if "learning" in f:
-        conn.learning = _learning(f["learning"], prof)
+        conn.learning = _learning(f["learning"], prof, post)
     return conn
 
 
-def _learning(y: Y, prof: Profile) -> Learning:
+def _learning(y: Y, prof: Profile, post: Population) -> Learning:
     f = y.fields(("rule",), LEARN_KEYS)
     rules = []
     ry = f["rule"]
@@ -337,7 +356,7 @@ def _learning(y: Y, prof: Profile) -> Learning:
                         _rule_span(item, start))
         seen.add(rule.target)
         rules.append(rule)
-    rules.sort(key=lambda r: 0 if r.target == "t" else 1)       # tag before weight
+    rules.sort(key=lambda r: ORDER[r.target])          # tag, then delay, then weight
     rounding = "nearest"
     if "rounding" in f:
         rounding = f["rounding"].string()
@@ -347,7 +366,63 @@ def _learning(y: Y, prof: Profile) -> Learning:
                                     "use nearest or stochastic")
     lo, hi = prof.tag_range
     tag = f["tag"].integer(lo, hi) if "tag" in f else 0
-    return Learning(rules, rounding, tag)
+    lr = Learning(rules, rounding, tag)
+    if "delay" in f:
+        lr.delay_init = f["delay"].integer(0, (1 << prof.delay_bits) - 1)
+    if "t_epoch" in f:
+        lr.t_epoch = f["t_epoch"].integer(1, MAX_EPOCH)
+    _spike_traces(f, y, lr, prof, post)
+    epochs = sorted({k for r in rules for k in r.epochs()})
+    if len(epochs) > 1:
+        raise y.err("E1404", f"the rules read {' and '.join(f'u{k}' for k in epochs)}: one "
+                             f"connection's rules keep one epoch decimation (Lava's "
+                             f"decimate_exponent)", "use the same uK in every product")
+    return lr
+
+
+def _spike_traces(f: dict, y: Y, lr: Learning, prof: Profile, post: Population) -> None:
+    """The traces the learning engine keeps (x1, x2, and each yK with an impulse or a
+    tau), and the post port whose sends are the post-synaptic spikes (y0)."""
+    top = (1 << prof.trace_bits) - 1
+    for name in ("x1", "x2", "y1", "y2", "y3"):
+        keys = [f"{name}_impulse", f"{name}_tau"]
+        if not any(k in f for k in keys):
+            continue
+        if name[0] == "y" and int(name[1:]) > prof.traces:
+            raise f[keys[0] if keys[0] in f else keys[1]].err(
+                "E1403", f"trace {name} does not exist: the {prof.name} profile has "
+                         f"y1..y{prof.traces}")
+        impulse = f[keys[0]].integer(0, top, f"an integer impulse in [0, {top}]") \
+            if keys[0] in f else 0
+        tau = f[keys[1]].integer(0, MAX_TAU, f"an integer time constant in [0, {MAX_TAU}]") \
+            if keys[1] in f else 0
+        lr.spike_traces[name] = SpikeTrace(impulse, tau, decay_multiplier(tau))
+    reads = lr.reads()
+    for name in ("x1", "x2"):
+        if name in reads and name not in lr.spike_traces:
+            raise f["rule"].err("E1403", f"the rule reads the pre-synaptic trace {name}, "
+                                         f"which has no {name}_impulse or {name}_tau",
+                                f"give {name}_impulse (its rise on a pre-synaptic spike) "
+                                f"and {name}_tau (its decay time constant)")
+    outs = post.program.outputs
+    needs_bap = "y0" in reads or bool(lr.y_traces)
+    if "bap" in f:
+        port = f["bap"].string("the post program's output port whose spikes are y0")
+        if port not in outs:
+            raise f["bap"].err("E1403", f"program '{post.program.name}' of population "
+                                        f"'{post.name}' has no output port '{port}'",
+                               did_you_mean(port, outs) or
+                               f"output ports: {', '.join(outs) or 'none'}")
+        lr.post_port = outs[port]
+    elif needs_bap:
+        what = "y0" if "y0" in reads else f"the spike-driven trace {lr.y_traces[0]}"
+        if len(outs) != 1:
+            raise y.err("E1403", f"the rules need the post-synaptic spikes ({what}), and "
+                                 f"program '{post.program.name}' has "
+                                 f"{len(outs) or 'no'} output ports",
+                        f"name the port with 'bap: PORT' ({', '.join(outs)})" if outs else
+                        "the post program must send on an output port")
+        lr.post_port = next(iter(outs.values()))
 
 
 def _parse_rule(text: str, prof: Profile, span_of) -> Rule:

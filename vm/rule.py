@@ -7,7 +7,9 @@ diagnostics whose column points inside the rule string.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -21,9 +23,17 @@ if TYPE_CHECKING:                  # imported lazily at run time (see parser())
 GRAMMAR = Path(__file__).resolve().parent.parent / "ucc" / "grammar" / "rule.lark"
 _PARSER: lark.Lark | None = None
 
-TARGETS = {"dt": "t", "dw": "w"}
+TARGETS = {"dt": "t", "dd": "d", "dw": "w"}
+ORDER = {"t": 0, "d": 1, "w": 2}   # a connection's rules apply tag, delay, weight
+DEPENDENCIES = ("x0", "y0")       # and uK: the event a product is evaluated at
+TRACE_NAMES = ("x1", "x2", "y1", "y2", "y3")     # traces the learning engine can keep
+# a bracketed factor: (v + C), (v - C), sgn(v), sgn(v + C)
+FACTOR = re.compile(r"(sgn)?\((\w+)(?:([+-])(\d+))?\)")
 MAX_U = 30            # uK for K = 0..MAX_U
 MAX_EXP = 30          # |K| in 2^K
+MAX_CONST = 1 << 12   # |C| in (v + C) and sgn(v + C)
+MAX_EPOCH = 63        # t_epoch: Lava's 6-bit within-epoch time
+MAX_TAU = 4095        # a trace's decay time constant
 
 
 def parser() -> lark.Lark:
@@ -39,10 +49,22 @@ def parser() -> lark.Lark:
     return _PARSER
 
 
+@lru_cache(maxsize=4096)
+def factor_parts(factor: str) -> tuple[str, int, bool]:
+    """A factor's (variable, constant added, whether it is a sign): ``y1`` -> ("y1", 0,
+    False), ``(x1-3)`` -> ("x1", -3, False), ``sgn(w+2)`` -> ("w", 2, True)."""
+    m = FACTOR.fullmatch(factor)
+    if m is None:
+        return factor, 0, False
+    c = int(m.group(4) or 0)
+    return m.group(2), -c if m.group(3) == "-" else c, m.group(1) is not None
+
+
 @dataclass(frozen=True)
 class Term:
     coef: Fraction
-    vars: tuple[str, ...]      # sorted; e.g. ("u0", "y1")
+    vars: tuple[str, ...]      # factors, sorted; e.g. ("u0", "y1"), ("(x1-3)", "y0")
+    dep: str = ""              # the product's dependency: x0, y0, uK, or "" (none)
 
     def __str__(self) -> str:
         c = self.coef
@@ -52,11 +74,11 @@ class Term:
 
 @dataclass(frozen=True)
 class Rule:
-    target: str                # "t" (tag) or "w" (weight)
+    target: str                # "t" (tag), "d" (delay) or "w" (weight)
     terms: tuple[Term, ...]
     text: str
 
-    @property
+    @cached_property
     def denominator_bits(self) -> int:
         """D such that every coefficient times 2^D is an integer."""
         d = 0
@@ -64,8 +86,28 @@ class Rule:
             d = max(d, t.coef.denominator.bit_length() - 1)
         return d
 
+    @cached_property
+    def scaled(self) -> tuple[tuple[int, tuple[str, ...], str], ...]:
+        """(coefficient times 2^D, factors, dependency) of every term: integers."""
+        d = self.denominator_bits
+        out = []
+        for t in self.terms:
+            c = t.coef * (1 << d)
+            if c.denominator != 1:
+                raise ValueError(f"rule {self.text!r}: a coefficient is not an integer at 2^{d}")
+            out.append((int(c), t.vars, t.dep))
+        return tuple(out)
+
     def variables(self) -> set[str]:
+        """The variables the rule reads (a bracketed factor's variable, not the factor)."""
+        return {factor_parts(v)[0] for t in self.terms for v in t.vars}
+
+    def factors(self) -> set[str]:
         return {v for t in self.terms for v in t.vars}
+
+    def epochs(self) -> set[int]:
+        """The K of every uK the rule reads."""
+        return {int(v[1:]) for v in self.variables() if v[0] == "u"}
 
     def worst_total(self, profile: Profile) -> int:
         """The largest magnitude of the exact sum of products scaled by 2^D."""
@@ -74,37 +116,49 @@ class Rule:
         for t in self.terms:
             m = abs(t.coef * (1 << d))
             for v in t.vars:
-                m *= var_bound(v, profile)
+                m *= factor_bound(v, profile)
             worst += int(m)
         return worst
 
 
 def variable_names(profile: Profile) -> list[str]:
-    return ["x0", "t", "w"] + [f"y{k}" for k in range(1, profile.traces + 1)] + \
-        [f"u{k}" for k in range(0, 10)]
+    return ["x0", "x1", "x2", "y0", "t", "w", "d"] + \
+        [f"y{k}" for k in range(1, profile.traces + 1)] + [f"u{k}" for k in range(0, 10)] + \
+        ["sgn"]
 
 
 def var_bound(name: str, profile: Profile) -> int:
     """The largest magnitude a variable can take (for the exactness check)."""
-    if name in ("x0",) or name.startswith("u"):
+    if name in ("x0", "y0") or name.startswith("u"):
         return 1
     if name == "t":
         return 1 << (profile.tag_bits - 1)
     if name == "w":
         return 1 << (profile.weight_bits - 1)
-    return 1 << (profile.trace_bits - 1)
+    if name == "d":
+        return (1 << profile.delay_bits) - 1
+    return 1 << profile.trace_bits          # a program trace (signed) or a spike trace
+
+
+def factor_bound(factor: str, profile: Profile) -> int:
+    """The largest magnitude a factor (a variable, (v + C) or sgn(v + C)) can take."""
+    v, c, sign = factor_parts(factor)
+    return 1 if sign else var_bound(v, profile) + abs(c)
 
 
 def _check_var(name: str, profile: Profile) -> str | None:
     """None if ``name`` is a valid rule variable, else an error message."""
-    if name in ("x0", "t", "w"):
+    if name in ("x0", "x1", "x2", "y0", "t", "w", "d"):
         return None
+    if name[0] == "x" and name[1:].isdigit():
+        return f"pre-synaptic trace '{name}' does not exist: Loihi has x1 and x2 " \
+               f"(and the dependency x0)"
     if name[0] == "y" and name[1:].isdigit():
         k = int(name[1:])
         if 1 <= k <= profile.traces and name == f"y{k}":
             return None
         return f"post-synaptic trace '{name}' does not exist: the {profile.name} profile " \
-               f"has y1..y{profile.traces}"
+               f"has y1..y{profile.traces} (and the dependency y0)"
     if name[0] == "u" and name[1:].isdigit():
         k = int(name[1:])
         if name == f"u{k}" and 0 <= k <= MAX_U:
@@ -147,10 +201,10 @@ def parse_rule(text: str, profile: Profile, span_of=None) -> Rule:
     target_tok = tree.children[0]
     tname = str(target_tok)
     if tname not in TARGETS:
-        raise fail(f"unknown rule target '{tname}' (ucc has dt and dw)",
+        raise fail(f"unknown rule target '{tname}' (Lava's targets are dw, dt and dd)",
                    target_tok.start_pos, did_you_mean(tname, list(TARGETS)))
     sum_tree = tree.children[1]
-    acc: dict[tuple[str, ...], Fraction] = {}
+    acc: dict[tuple[str, tuple[str, ...]], Fraction] = {}
     sign = 1
     for child in sum_tree.children:
         if isinstance(child, lark.Token):        # ADDOP between terms
@@ -165,9 +219,10 @@ def parse_rule(text: str, profile: Profile, span_of=None) -> Rule:
             term = child
         coef = Fraction(sign)
         names: list[str] = []
+        dep = ""
         for f in term.children:
-            if f.data == "literal":
-                coef *= int(f.children[0])
+            if f.data == "literal":                # 3, (3), (-3)
+                coef *= int(f.children[-1]) * (-1 if f.children[0] == "-" else 1)
             elif f.data == "power":
                 base, exp = f.children
                 if int(base) != 2:
@@ -184,11 +239,28 @@ def parse_rule(text: str, profile: Profile, span_of=None) -> Rule:
                 if msg:
                     raise fail(msg, tok.start_pos,
                                did_you_mean(str(tok), variable_names(profile)))
-                names.append(str(tok))
-        key = tuple(sorted(names))
+                name = str(tok)
+                if f.data == "variable":
+                    if not dep and (name in DEPENDENCIES or name[0] == "u"):
+                        dep = name                # the first dependency written
+                    names.append(name)
+                    continue
+                const = 0
+                if len(f.children) == 3:
+                    const = int(f.children[2]) * (-1 if f.children[1] == "-" else 1)
+                    if abs(const) > MAX_CONST:
+                        raise fail(f"constant {const} is outside [-{MAX_CONST}, "
+                                   f"{MAX_CONST}]", f.children[2].start_pos)
+                if f.data == "bracket" and const == 0:
+                    names.append(name)            # (v) is v
+                    continue
+                tail = "" if const == 0 else f"{const:+d}"
+                names.append(f"sgn({name}{tail})" if f.data == "sgn" else f"({name}{tail})")
+        key = (dep, tuple(sorted(names)))
         acc[key] = acc.get(key, Fraction(0)) + coef
         sign = 1
-    terms = tuple(Term(c, v) for v, c in sorted(acc.items()) if c != 0)
+    terms = tuple(Term(c, v, dep) for (dep, v), c in sorted(acc.items(), key=lambda kv: (kv[0][1], kv[0][0]))
+                  if c != 0)
     rule = Rule(TARGETS[tname], terms, text)
     # exactness: the batched engine evaluates sum(coef * 2^D * prod(vars)) in int64
     if rule.worst_total(profile) >= (1 << 60):

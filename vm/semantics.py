@@ -33,9 +33,14 @@ So the integer code is the rational definition, and the reference runs it too
 """
 from __future__ import annotations
 
+import math
 import numbers
 
+from .rule import TRACE_NAMES, factor_parts
+
 ROUNDINGS = ("nearest", "stochastic")
+DECAY_BITS = 12            # a trace's decay multiplier is an integer over 2^12
+TRACE_STREAM = 64          # the random bits of trace k (TRACE_NAMES) use rule index 64 + k
 
 
 # --------------------------------------------------------------------------- helpers
@@ -110,10 +115,110 @@ def trace_value(m, v, prof):
     return saturate(m, v, *prof.trace_range)
 
 
+def checked_port_range(port, prof):
+    """(lo, hi) of an input port (an object's ``ucc.ir.Port``) whose declared range is
+    narrower than the accumulator bound's (the payload range), else None: only such a
+    port can hold a value outside its range, so only it is checked under --strict."""
+    plo, phi = prof.payload_range
+    if port.lo <= plo and port.hi >= phi:
+        return None
+    return int(port.lo), int(port.hi)
+
+
+def checked_ports(prog, prof) -> list[tuple[int, int, int]]:
+    """(port index, lo, hi) of every input port of a program that --strict checks
+    (:func:`checked_port_range`), in index order."""
+    out = []
+    for port in sorted(prog.obj.inputs, key=lambda p: p.index):
+        r = checked_port_range(port, prof)
+        if r is not None:
+            out.append((int(port.index), *r))
+    return out
+
+
+def outside_port_range(m, v, lo: int, hi: int):
+    """Whether the bounded accumulator ``v`` breaks its port's declared range [lo, hi]
+    (``ucc run --strict`` traps it).  0 is what a port holds when nothing arrived, so it
+    never traps, even where the range excludes 0."""
+    out = (v < lo) | (v > hi)
+    return out if lo <= 0 <= hi else out & (v != 0)
+
+
 # --------------------------------------------------------------------------- step 3
 def learning_ranges(prof) -> dict:
-    """The range each rule target saturates to: t the tag range, w the weight range."""
-    return {"t": prof.tag_range, "w": prof.weight_range}
+    """The range each rule target saturates to: t the tag range, d the delay range
+    (unsigned delay_bits), w the weight range."""
+    return {"t": prof.tag_range, "d": (0, (1 << prof.delay_bits) - 1),
+            "w": prof.weight_range}
+
+
+# Spike-driven traces (docs/learning.md, "Traces").  Every step, before the rules, each
+# trace a connection keeps decays and then rises by its impulse where its neuron spiked
+# (a pre-synaptic trace: the spike delivered on the connection this step; a post-
+# synaptic one: the post neuron's send on the connection's bap port this step).
+def decay_multiplier(tau: int) -> int:
+    """The integer decay of time constant ``tau``: round(2^12 exp(-1/tau)) (a float
+    computed once, at load time; every engine gets the integer); tau 0: 0, the trace
+    keeps nothing from one step to the next (Lava's tau 0)."""
+    if tau == 0:
+        return 0
+    return round((1 << DECAY_BITS) * math.exp(-1.0 / tau))
+
+
+def trace_stream(name: str) -> int:
+    """The rule index of trace ``name``'s random bits (vm.rng.synapse_bits)."""
+    return TRACE_STREAM + TRACE_NAMES.index(name)
+
+
+def trace_decay(m, v, decay: int, bits):
+    """``v * decay / 2^12`` rounded stochastically, exactly: ``(v * decay + u) >> 12``
+    with ``u = bits()`` the neuron's 12 random bits this step (v >= 0: floor((v * decay
+    + u) / 2^12) is v * decay / 2^12 rounded up with probability its fraction)."""
+    if decay == 0 or (_const(v) and v == 0):
+        return 0
+    if decay == 1 << DECAY_BITS:
+        return v
+    return (v * decay + bits()) >> DECAY_BITS
+
+
+def trace_step(m, v, spiked, trace, top: int, bits):
+    """A spike-driven trace after one step: decayed (:func:`trace_decay`), then plus
+    ``trace.impulse`` where ``spiked``, saturated to [0, top] (top = 2^trace_bits - 1)."""
+    d = trace_decay(m, v, trace.decay, bits)
+    if trace.impulse == 0:
+        return d
+    up = saturate(m, d + trace.impulse, 0, top)[0]
+    return m.where(spiked, up, d)
+
+
+def epoch_time(step: int, t_epoch: int) -> int:
+    """The step's time within its epoch, 1..t_epoch (the rules apply at t_epoch)."""
+    return step % t_epoch + 1
+
+
+def decimation(step: int, t_epoch: int, k: int) -> int:
+    """uK: 1 in epochs whose index (step // t_epoch) is a multiple of 2^K, else 0."""
+    return 1 if (step // t_epoch) % (1 << k) == 0 else 0
+
+
+def sign(m, x):
+    """-1, 0 or 1: the sign of x."""
+    if _const(x):
+        return (x > 0) - (x < 0)
+    return m.b2i(x > 0) - m.b2i(x < 0)
+
+
+def factor(m, f: str, var, dep: str):
+    """The value of factor ``f`` of a product with dependency ``dep``: a variable
+    (``var(name, dep)``, None when known zero), ``(v + C)`` or ``sgn(v + C)``."""
+    if f[-1] != ")":                             # a variable
+        return var(f, dep)
+    name, c, is_sign = factor_parts(f)
+    x = var(name, dep)
+    if c == 0 and not is_sign:
+        return x
+    x = c if x is None else x + c if c else x
+    return sign(m, x) if is_sign else x
 
 
 def rules_in_order(learning):
@@ -153,24 +258,21 @@ def product(m, coef: int, factors):
 
 
 def rule_sum(m, rule, var):
-    """S = sum over the rule's terms of coef * 2^D * prod(vars): the exact sum of
-    products scaled by 2^D, an integer.  ``var(name)`` gives a variable's value (x0, yK,
-    t, w, uK), or None when it is known to be zero (the term then vanishes); returns
-    None when every term vanished."""
-    d = rule.denominator_bits
+    """S = sum over the rule's terms of coef * 2^D * prod(factors): the exact sum of
+    products scaled by 2^D, an integer.  ``var(name, dep)`` gives a variable's value (x0,
+    x1, x2, y0, yK, t, d, w, uK) in a product whose dependency is ``dep`` (a spike-driven
+    trace is read at the dependency's spike), or None when it is known to be zero (the
+    term then vanishes); returns None when every term vanished."""
     total = None
-    for term in rule.terms:
-        c = term.coef * (1 << d)
-        if c.denominator != 1:
-            raise ValueError(f"rule {rule.text!r}: a coefficient is not an integer at 2^{d}")
+    for c, names, dep in rule.scaled:
         factors = []
-        for v in term.vars:
-            x = var(v)
+        for v in names:
+            x = factor(m, v, var, dep)
             if x is None:
                 break
             factors.append(x)
         else:
-            p = product(m, int(c), factors)
+            p = product(m, c, factors)
             if p is not None:
                 total = p if total is None else total + p
     return total
@@ -223,8 +325,8 @@ def learn_synapse(m, learning, ranges, var, bits=None):
     stochastic rule with d denominator bits; ``ranges`` is :func:`learning_ranges`."""
     now: dict = {}
 
-    def look(name):
-        return now[name] if name in now else var(name)
+    def look(name, dep=""):
+        return now[name] if name in now else var(name, dep)
 
     for ri, rule in rules_in_order(learning):
         d = rule.denominator_bits

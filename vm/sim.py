@@ -7,6 +7,11 @@
     sim.run(90)
     sim.get("R", "value")          # (agents, neurons) int64
     sim.probe_arrays()["R.value"]  # (steps, agents, neurons)
+
+Connection probes (vm.probes: ``Simulation(probes=["qtable.w@10"])``) run the engine in
+chunks that end at each sampled step and read the probed arrays of the State between
+chunks (the C engines work on the State's own arrays, so they are current after every
+call): the same steps as one call, so the same values on every engine.
 """
 from __future__ import annotations
 
@@ -14,6 +19,7 @@ import numpy as np
 
 from .engines import ENGINES
 from .engines.compiled import CompilerUnavailable
+from .probes import VARS, ConnProbe, connection_probe, resolve
 from .program import resolve_register
 from .spec import Network, Probe, resolve_probe
 from .state import State
@@ -22,19 +28,28 @@ from .state import State
 
 
 MAX_STATE_BYTES = 8 << 30
+MAX_PROBE_BYTES = 8 << 30    # Simulation.probe_limit: what the probes of one run() may hold
 LANES_MIN_AGENTS = 2         # from here on, agents in SIMD lanes beat one agent at a time
                              # (qlearn-infer.yaml, no learning: compiled is faster at 1)
+LANES_MIN_EVERY = 32         # connection probes sampled more often than this: compiled first
+                             # (each sample ends a lanes call, whose gather and scatter cost
+                             # ~2-10 ms at 100 agents; qlearn.yaml: compiled wins at @9,
+                             # lanes from about @40)
 
 
 def auto_engines(agents: int, trace=None, probes: bool = False,
-                 plastic: bool = False) -> list[str]:
+                 plastic: bool = False, sample_every: int | None = None) -> list[str]:
     """The engines ``engine="auto"`` tries, fastest first (docs/engines.md: all agree bit
     for bit): lanes for many agents, with probes (it records them in C; the compiled
     engine steps one call per step then) or with learning (its learning stage, measured
-    faster even for one agent), compiled, then batched where no compiler works."""
+    faster even for one agent), compiled, then batched where no compiler works.  With
+    connection probes sampled every ``sample_every`` < LANES_MIN_EVERY steps and no
+    neuron probes, compiled comes first (a call per sample costs lanes more)."""
     if trace is not None:
         return ["reference"]
     lanes = agents >= LANES_MIN_AGENTS or probes or plastic
+    if sample_every is not None and sample_every < LANES_MIN_EVERY and not probes:
+        return ["compiled", "lanes", "batched"]
     return (["lanes"] if lanes else []) + ["compiled", "batched"]
 
 
@@ -68,11 +83,17 @@ class Simulation:
             raise ValueError(f"unknown engine '{engine}' (auto, reference, batched, compiled "
                              f"or lanes)")
         self.probes: list[Probe] = list(net.probes)
+        self.conn_probes: list[ConnProbe] = list(net.connection_probes)
         for key in probes or []:
-            if all(p.key != key for p in self.probes):
-                self.probes.append(resolve_probe(net, key))
+            # a string: vm.probes.resolve (ProbeError, a KeyError, if it does not resolve)
+            p = key if isinstance(key, (Probe, ConnProbe)) else resolve(net, key)
+            into = self.conn_probes if isinstance(p, ConnProbe) else self.probes
+            if all(q.key != p.key for q in into):
+                into.append(p)
+        self.probe_limit = MAX_PROBE_BYTES
         plastic = any(c.plastic for c in net.connections)
-        for name in (auto_engines(self.agents, trace, bool(self.probes), plastic)
+        every = min((p.every for p in self.conn_probes), default=None)
+        for name in (auto_engines(self.agents, trace, bool(self.probes), plastic, every)
                      if engine == "auto" else [engine]):
             kw = {"skip_idle": skip_idle} if name != "reference" else {}
             try:
@@ -82,6 +103,9 @@ class Simulation:
                 if engine != "auto":
                     raise
         self._records: dict[str, list[np.ndarray]] = {p.key: [] for p in self.probes}
+        # connection probes: per key, the (steps, values) chunks of each run() call
+        self._samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {
+            p.key: [] for p in self.conn_probes}
 
     # ------------------------------------------------------------ running
     @property
@@ -89,12 +113,87 @@ class Simulation:
         return self.state.step
 
     def step(self) -> None:
+        if self.conn_probes:                   # sampled by run()
+            self.run(1)
+        else:
+            self._step()
+
+    def _step(self) -> None:
         self.engine.step()
         for p in self.probes:
             self._records[p.key].append(self._read(p).astype(np.int32))
 
     def run(self, steps: int, progress=None) -> None:
-        """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step."""
+        """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step.
+        Connection probes are sampled after every step ``s`` with ``(s + 1) % every ==
+        0``; their memory is checked against ``probe_limit`` first (E1133)."""
+        need = self.check_probe_memory(steps)
+        if not self.conn_probes:
+            self._run(steps, progress)
+            return
+        start = self.state.step
+        bufs = []
+        try:
+            for p in self.conn_probes:
+                n = (start + steps) // p.every - start // p.every
+                bufs.append((p, np.zeros(n, np.int64),
+                             np.zeros((n,) + p.shape(self.net, self.agents),
+                                      p.dtype(self.net))))
+        except MemoryError:
+            raise self._too_big(need, "cannot allocate them") from None
+        filled = [0] * len(bufs)
+        conns = {p.conn: self._conn(p.conn) for p in self.conn_probes}
+        done = 0
+        try:
+            while done < steps:
+                now = self.state.step
+                k = min([steps - done] + [p.every - now % p.every for p in self.conn_probes])
+                self._run(k, progress)
+                done += k
+                now = self.state.step
+                for i, (p, at, values) in enumerate(bufs):
+                    if now % p.every == 0:
+                        at[filled[i]] = now - 1
+                        values[filled[i]] = VARS[p.var].read(self.state, conns[p.conn])
+                        filled[i] += 1
+        finally:                                 # a fault keeps the samples taken before it
+            for (p, at, values), n in zip(bufs, filled):
+                if n:
+                    self._samples[p.key].append((at[:n], values[:n]))
+
+    def probe_bytes(self, steps: int) -> int:
+        """The memory the probes' records of a run of ``steps`` more steps take: neuron
+        probes (int32 per step, agent and neuron) and connection probes (each sample in
+        the narrowest integer type of its variable, and its step number)."""
+        start = self.state.step
+        total = 0
+        for p in self.probes:
+            total += steps * self.agents * self.net.populations[p.pop].size * 4
+        for p in self.conn_probes:
+            n = (start + steps) // p.every - start // p.every
+            total += n * (p.sample_bytes(self.net, self.agents) + 8)
+        return total
+
+    def check_probe_memory(self, steps: int) -> int:
+        """probe_bytes(steps), or E1133 when that is over ``probe_limit``."""
+        need = self.probe_bytes(steps)
+        if need > self.probe_limit:
+            raise self._too_big(need)
+        return need
+
+    def _too_big(self, need: int, why: str = ""):
+        from ucc.diag import error
+        gib = 2 ** 30
+        return error("E1133", f"{self.net.file}: the probes of this run need "
+                              f"{need / gib:.2f} GiB"
+                              + (f"; {why}" if why else
+                                 f", more than the limit of {self.probe_limit / gib:g} GiB"),
+                     None, "sample less often (CONN.VAR@EVERY), probe fewer connections, "
+                           "or run fewer steps or agents; `ucc run --probe-memory GIB` "
+                           "sets the limit")
+
+    def _run(self, steps: int, progress=None) -> None:
+        """``steps`` steps on the engine, recording the neuron probes after each."""
         # in C, without Python between steps: probes are recorded there (lanes), or
         # there are none; otherwise one step at a time, reading the probes after each
         probed = getattr(self.engine, "run_probed", None) if self.probes else None
@@ -116,7 +215,7 @@ class Simulation:
                     progress(k)
             return
         for _ in range(steps):
-            self.step()
+            self._step()
             if progress is not None:
                 progress(1)
 
@@ -180,6 +279,13 @@ class Simulation:
         ps.has_pending = True
 
     # ------------------------------------------------------------ synapses
+    def connection_var(self, conn: str, var: str) -> np.ndarray:
+        """A variable of a connection as a connection probe records it (vm.probes.VARS):
+        ``w``, ``t``: (agents, post, pre); a post trace ``yK``: (agents, post).  KeyError
+        (vm.probes.ProbeError) for an unknown connection or variable."""
+        connection_probe(self.net, conn, var)
+        return np.array(VARS[var].read(self.state, self._conn(conn)), dtype=np.int64)
+
     def weights(self, conn: str, agents: int | None = None) -> np.ndarray:
         """(agents, post, pre) weights of a connection (static ones broadcast); only the
         first ``agents`` agents when given."""
@@ -224,6 +330,24 @@ class Simulation:
             out[p.key] = np.stack(rec) if rec else np.zeros((0, self.agents, size), np.int32)
         return out
 
+    def connection_probe_arrays(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Connection probe records: key -> (steps, values): the sampled step numbers
+        (samples,) int64 (counting from 0) and the values (samples, agents, ...) in the
+        narrowest integer type of the variable (vm.probes.ConnProbe.dtype)."""
+        out = {}
+        for p in self.conn_probes:
+            chunks = self._samples[p.key]
+            if len(chunks) == 1:
+                out[p.key] = chunks[0]
+            elif chunks:
+                out[p.key] = (np.concatenate([c[0] for c in chunks]),
+                              np.concatenate([c[1] for c in chunks]))
+            else:
+                out[p.key] = (np.zeros(0, np.int64),
+                              np.zeros((0,) + p.shape(self.net, self.agents),
+                                       p.dtype(self.net)))
+        return out
+
     def overflows(self) -> dict[str, np.ndarray]:
         """Overflow events per register (and accumulator / trace clips), per agent:
         'POP.REG' -> (agents,) counts; only entries that ever counted."""
@@ -255,5 +379,11 @@ class Simulation:
             snap[f"{cs.conn.name}.W"] = np.asarray(cs.W).copy()
             if cs.T is not None:
                 snap[f"{cs.conn.name}.T"] = cs.T.copy()
+                snap[f"{cs.conn.name}.TX"] = cs.TX.copy()
+                snap[f"{cs.conn.name}.TY"] = cs.TY.copy()
+            if cs.D is not None:
+                snap[f"{cs.conn.name}.D"] = cs.D.copy()
+            for name, H in cs.H.items():
+                snap[f"{cs.conn.name}.{name}"] = H.copy()
             snap[f"{cs.conn.name}.clips"] = cs.clips.copy()
         return snap

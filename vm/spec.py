@@ -34,11 +34,57 @@ class Population:
     init: dict[int, Init] = field(default_factory=dict)     # register index -> Init
 
 
+@dataclass(frozen=True)
+class SpikeTrace:
+    """A trace the learning engine keeps (docs/learning.md): it decays every step by
+    ``decay`` / 2^12 (stochastically rounded) and rises by ``impulse`` on its neuron's
+    spike, within [0, 2^trace_bits - 1].  ``tau`` is Lava's time constant it came from."""
+    impulse: int
+    tau: int
+    decay: int                     # round(2^12 exp(-1/tau)); 0 for tau 0
+
+
 @dataclass
 class Learning:
-    rules: list[Rule]              # applied in order: the dt rule first, then dw
+    rules: list[Rule]              # applied in order: dt, then dd, then dw
     rounding: str = "nearest"      # "nearest" | "stochastic"
     tag_init: int = 0
+    t_epoch: int = 1               # the rules apply at the last step of every epoch
+    spike_traces: dict[str, SpikeTrace] = field(default_factory=dict)   # x1, x2, yK
+    post_port: int | None = None   # the post program's output port whose sends are y0
+    delay_init: int = 0
+
+    def trace_kind(self, name: str) -> str:
+        """How trace ``name`` gets its value: "spike" (an impulse on the pre- or post-
+        synaptic neuron's spike, and a decay), or "program" (a yK the post neuron's
+        program sets with ``trace``)."""
+        return "spike" if name in self.spike_traces or name[0] == "x" else "program"
+
+    def reads(self) -> set[str]:
+        names: set[str] = set()
+        for r in self.rules:
+            names |= r.variables()
+        return names
+
+    @property
+    def x_traces(self) -> list[str]:
+        """The spike-driven pre traces (x1, x2) and post traces (yK) kept, in order."""
+        return [n for n in ("x1", "x2") if n in self.spike_traces]
+
+    @property
+    def y_traces(self) -> list[str]:
+        return sorted(n for n in self.spike_traces if n[0] == "y")
+
+    @property
+    def plain(self) -> bool:
+        """Rules that apply every step (t_epoch 1) and read no kept trace, no y0 and no
+        delay: the form the engines' skipping learning stages handle."""
+        return self.t_epoch == 1 and not self.spike_traces and not self.uses_delay and \
+            "y0" not in self.reads()
+
+    @property
+    def uses_delay(self) -> bool:
+        return any(r.target == "d" for r in self.rules) or "d" in self.reads()
 
 
 @dataclass
@@ -89,6 +135,7 @@ class Network:
     connections: list[Connection] = field(default_factory=list)
     gating: Gating | None = None
     probes: list[Probe] = field(default_factory=list)
+    connection_probes: list = field(default_factory=list)   # vm.probes.ConnProbe
     injects: list[Inject] = field(default_factory=list)
     steps: int = 0
     seed: int = 0

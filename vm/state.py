@@ -4,7 +4,9 @@ Shapes (A = agents, N = population size): registers ``regs`` (R, A, N); input
 accumulators ``acc`` (P_in, A, N); the spikes emitted this step ``out``/``sent``
 (P_out, A, N) and the ones being delivered this step ``dout``/``dsent``; traces
 ``traces`` (T, A, N) for y1..yT; overflow counters ``ovf`` (R, A).  Static connections
-keep one (post, pre) matrix; plastic ones keep weights and tags per agent (A, post, pre).
+keep one (post, pre) matrix; plastic ones keep weights and tags (and delays, when their
+rules use d) per agent (A, post, pre), and the spike-driven traces of their learning
+rules over the current epoch.
 """
 from __future__ import annotations
 
@@ -61,10 +63,25 @@ class ConnState:
     def __init__(self, conn, agents: int, net: Network):
         self.conn = conn
         self.mask = conn.mask
+        self.D = None
+        self.H: dict[str, np.ndarray] = {}
         if conn.plastic:
+            lr = conn.learning
             self.W = np.broadcast_to(conn.weights, (agents,) + conn.weights.shape).copy()
-            self.T = np.where(conn.mask, conn.learning.tag_init, 0).astype(I64)
+            self.T = np.where(conn.mask, lr.tag_init, 0).astype(I64)
             self.T = np.broadcast_to(self.T, self.W.shape).copy()
+            if lr.uses_delay:
+                self.D = np.broadcast_to(np.where(conn.mask, lr.delay_init, 0).astype(I64),
+                                         self.W.shape).copy()
+            # spike-driven traces: H[name][k] is the trace after step k of the current
+            # epoch (k = 0: its value when the epoch began), (t_epoch + 1, A, neurons);
+            # TX / TY the within-epoch time of each neuron's last spike (0: none yet)
+            post, pre = conn.weights.shape
+            for name in lr.spike_traces:
+                n = pre if name[0] == "x" else post
+                self.H[name] = np.zeros((lr.t_epoch + 1, agents, n), dtype=I64)
+            self.TX = np.zeros((agents, pre), dtype=I64)
+            self.TY = np.zeros((agents, post), dtype=I64)
         else:
             self.W = conn.weights.copy()
             self.T = None

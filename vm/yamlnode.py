@@ -80,7 +80,7 @@ class Y:
                what: str = "a mapping") -> dict[str, "Y"]:
         """The mapping, checked: unknown keys get 'did you mean', missing ones an error."""
         m = self.mapping(what)
-        allowed = required + optional
+        allowed = tuple(dict.fromkeys(required + optional))
         for name, y in m.items():
             if name not in allowed:
                 kspan = Y(y.key_node, self.file, y.path).span

@@ -123,7 +123,7 @@ def oracle(learning: Learning, v: dict, bits: list[int]):
 
 
 def scalar(learning: Learning, v: dict, bits: list[int]):
-    def var(name):
+    def var(name, dep=""):
         if name[0] == "u":
             return 1 if v["step"] % (1 << int(name[1:])) == 0 else 0
         return v[name]
@@ -179,7 +179,7 @@ def test_array_learning_equals_scalar():
             arrays = {k: np.array([s[k] for s in samples], dtype=np.int64)
                       for k in samples[0] if k != "step"}
 
-            def var(name, step=step, arrays=arrays):
+            def var(name, dep="", step=step, arrays=arrays):
                 if name[0] == "u":
                     return 1 if step % (1 << int(name[1:])) == 0 else 0
                 a = arrays[name]
@@ -222,7 +222,7 @@ def test_a_stochastic_rule_draws_bits_only_where_it_rounds():
                   "stochastic")
     drawn = []
 
-    def var(name):
+    def var(name, dep=""):
         return {"x0": None, "y1": 5, "t": 1, "w": 2}[name]
     out = list(sem.learn_synapse(Scalar(64), lr, sem.learning_ranges(P), var,
                                  lambda ri, d: drawn.append((ri, d)) or 0))
@@ -286,7 +286,7 @@ def _learning_body(blk: CBlock, lr: Learning, binary: bool) -> str:
     blk.emit("T t_ = t, w_ = w, cf_ = t - t;")
     look = {"t": CVal("t_"), "w": CVal("w_")}
     for ri, rule, new, clipped in sem.learn_synapse(
-            blk, lr, sem.learning_ranges(P), lambda v: look[v] if v in look else var(v),
+            blk, lr, sem.learning_ranges(P), lambda v, dep="": look[v] if v in look else var(v, dep),
             lambda ri, d: CVal(f"b{ri}")):
         blk.emit(f"cf_ |= FLAG({blk.flag(clipped)}) << {ri}; {rule.target}_ = {blk.num(new)};")
     blk.emit("STORE(oc, t_); STORE(oc + n, w_); STORE(oc + 2 * n, cf_);")

@@ -66,6 +66,14 @@ class CBlock(C):
             return "1" if c else "0"
         return f"({self.zero} - 1)" if c else self.zero
 
+    def where(self, c, x, y):
+        """C.where, with constants spelled as values of the block's type (a vector's
+        ``c ? 1 : 0`` needs vector operands)."""
+        if isinstance(c, CVal) and self.zero is not None:
+            x = x if isinstance(x, CVal) else CVal(self.num(x))
+            y = y if isinstance(y, CVal) else CVal(self.num(y))
+        return C.where(c, x, y)
+
     def let(self, v):
         """``v`` named by a statement (a name or a literal is returned as it is)."""
         if not isinstance(v, CVal) or re.fullmatch(r"\w+", v.s):

@@ -33,6 +33,8 @@ from ucc.isa.kernels import C, CExprError, CVal, c_int
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .. import semantics as sem
+from ..faults import PORT_CODE
+from ..rule import TRACE_NAMES, factor_parts
 from .cblock import CBit, CBlock
 
 
@@ -92,7 +94,7 @@ class Layout:
 
 POP_FIELDS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
               "acc_clips", "trace_clips", "idle", "dirty", "sdirty")
-CONN_FIELDS = ("W", "T", "clips")
+CONN_FIELDS = ("W", "T", "clips", "D", "TX", "TY") + tuple(f"H_{n}" for n in TRACE_NAMES)
 
 
 def trace_index(op, traces: int) -> int:
@@ -221,6 +223,11 @@ def _pop_function(k: int, ps, prof, m: C, S: dict, out: list[str]) -> None:
     out.append("    i64 lane = a * N + n;")
     if track:
         out.append("    i64 cyc = 0;")
+    for q, lo, hi in sem.checked_ports(prog, prof):
+        # --strict: the neuron's step begins with its ports in their declared ranges
+        v = f"acc[{int(q)} * AN + lane]"
+        bad = CBlock().flag(sem.outside_port_range(CBlock(), CVal(v), lo, hi))
+        out.append(f"    if (strict && {bad}) FAULT(3, {v} * {lit(PORT_CODE)} + {int(q)});")
     temps = written_before_read(ops)        # temporaries cannot keep a population awake
     g = gate_prefix(ops, prof)
     if g is not None:
@@ -481,7 +488,8 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
     # learning
     for c, cs in enumerate(conns):
         if cs.conn.plastic:
-            o.extend(_learn(c, cs, pops, pindex, prof, S))
+            learn = _learn if cs.conn.learning.plain else learn_epochs
+            o.extend(learn(c, cs, pops, pindex, prof, S))
     o.append("  }")
     o.append("  return 0;")
     o.append("}")
@@ -493,8 +501,8 @@ def rule_vars(binary: bool = False, zero=()):
     variable is the C local of its name (names come from the rule parser's whitelist),
     u0 the constant 1 (``step % 1 == 0``), a name in ``zero`` known zero.  ``binary``:
     x0 and uK are known 0 / 1 (:class:`CBit`), so products with them become masks."""
-    def var(v: str):
-        if not re.fullmatch(r"x0|t|w|y[0-9]+|u[0-9]+", v):
+    def var(v: str, dep: str = ""):
+        if not re.fullmatch(r"x0|t|w|d|y[0-9]+|u[0-9]+", v):
             raise CodegenError(f"unknown rule variable {v!r}")
         if v in zero:
             return None
@@ -510,23 +518,27 @@ def rule_inputs(lr, prof) -> tuple[set, list[int], list[int]]:
     for rule in lr.rules:
         names |= rule.variables()
     us = sorted({int(v[1:]) for v in names if v[0] == "u"})
-    ys = sorted({int(v[1:]) for v in names if v[0] == "y"})
+    ys = sorted({int(v[1:]) for v in names if v[0] == "y" and v != "y0"})
     for y in ys:
         if not 1 <= y <= prof.traces:
             raise CodegenError(f"trace y{y} does not exist")
     return names, us, ys
 
 
+def _learning_slots(c, cs, pops, pindex, S):
+    """A plastic connection's learning and where its arrays are: (connection, learning,
+    pre, post and connection slots, pre and post sizes, post x pre shape)."""
+    cn = cs.conn
+    k1, k2 = pindex[cn.pre], pindex[cn.post]
+    return (cn, cn.learning, S[("pop", k1)], S[("pop", k2)], S[("conn", c)],
+            int(pops[k1].pop.size), int(pops[k2].pop.size), *cn.mask.shape)
+
+
 def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
     """A plastic connection's learning stage: every synapse, every step, the rules of
     vm.semantics.learn_synapse (tag first, then weight).  It keeps no memo of quiet
     synapses: a network that learns runs on the lanes engine by default (vm.sim)."""
-    cn = cs.conn
-    lr = cn.learning
-    k1, k2 = pindex[cn.pre], pindex[cn.post]
-    p1, p2, pc = S[("pop", k1)], S[("pop", k2)], S[("conn", c)]
-    N1, N2 = int(pops[k1].pop.size), int(pops[k2].pop.size)
-    Q, Pn = cn.mask.shape
+    cn, lr, p1, p2, pc, N1, N2, Q, Pn = _learning_slots(c, cs, pops, pindex, S)
     _, us, ys = rule_inputs(lr, prof)
     o = [f"    {{ /* learning, conn {c} */"]
     o.append(f"      const uint8_t *xv = (const uint8_t *)P[par ? {p1['sent0']} : "
@@ -555,6 +567,121 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
         blk.emit(f"clips[a] += {blk.flag(clipped)}; {rule.target} = {blk.num(new)};")
     o.extend("        " + x for x in blk.lines)
     o.append("        Tg[f] = t; Wg[f] = w;")
+    o.append("      }")
+    o.append("    }")
+    return o
+
+
+def epoch_vars(lr, binary: bool = False):
+    """The variable lookup of a connection that keeps traces or epochs (docs/learning.md):
+    a kept trace read at dependency ``dep`` is the C local ``{name}_{dep}`` (``_e``: at
+    the epoch's end), uK a local ``u{K}``, x0 / y0 the locals of the epoch's spikes, and
+    the rest as :func:`rule_vars`."""
+    plain = rule_vars(binary)
+
+    def var(v: str, dep: str = ""):
+        if v in lr.spike_traces:
+            return CVal(f"{v}_{dep if dep in ('x0', 'y0') else 'e'}")
+        if v == "y0":
+            return CBit(v) if binary else CVal(v)
+        if v[0] == "u":
+            return CBit(v) if binary else CVal(v)
+        return plain(v)
+    return var
+
+
+def trace_reads(lr) -> list[tuple[str, str]]:
+    """(trace, dependency) of every kept trace a connection's rules read: the C locals
+    of :func:`epoch_vars`."""
+    out = set()
+    for rule in lr.rules:
+        for term in rule.terms:
+            for f in term.vars:
+                name = factor_parts(f)[0]
+                if name in lr.spike_traces:
+                    out.add((name, term.dep if term.dep in ("x0", "y0") else "e"))
+    return sorted(out)
+
+
+def trace_step_c(blk: CBlock, name: str, lr, prof, v: str, spiked: str, seed: str,
+                 conn: int, neuron: str) -> object:
+    """The C of vm.semantics.trace_step for trace ``name`` of value ``v``."""
+    tr = lr.spike_traces[name]
+
+    def bits():
+        return CVal(f"synapse_bits({seed}, {int(conn)}ULL, {sem.trace_stream(name)}ULL, "
+                    f"(u64)step, (u64)({neuron}), 0ULL, {sem.DECAY_BITS})")
+    return sem.trace_step(blk, CVal(v), CVal(spiked, cond=True), tr,
+                          (1 << prof.trace_bits) - 1, bits)
+
+
+def learn_epochs(c, cs, pops, pindex, prof, S) -> list[str]:
+    """The learning stage of a connection that keeps traces, epochs, y0 or delays: its
+    traces step every step, and at the end of each epoch every synapse's rules apply
+    (vm.semantics; the reference's ReferenceEngine.learn)."""
+    cn, lr, p1, p2, pc, N1, N2, Q, Pn = _learning_slots(c, cs, pops, pindex, S)
+    T = int(lr.t_epoch)
+    names, us, ys = rule_inputs(lr, prof)
+    o = [f"    {{ /* learning with epochs and traces, conn {c} */",
+         f"      const uint8_t *xs = (const uint8_t *)P[par ? {p1['sent0']} : "
+         f"{p1['sent1']}] + {int(cn.pre_port)} * A * {N1} + a * {N1};"]
+    if lr.post_port is not None:
+        o.append(f"      const uint8_t *ys = (const uint8_t *)P[par ? {p2['sent1']} : "
+                 f"{p2['sent0']}] + {int(lr.post_port)} * A * {N2} + a * {N2};")
+    o.append(f"      i64 *TX = (i64 *)P[{pc['TX']}] + a * {Pn}, *TY = (i64 *)P[{pc['TY']}] "
+             f"+ a * {Q}; (void)TY;")
+    o.append(f"      const i64 now = step % {T} + 1;")
+    for name in lr.spike_traces:
+        n = Pn if name[0] == "x" else Q
+        sp = "xs[n]" if name[0] == "x" else "ys[n]"
+        o.append(f"      {{ i64 *H = (i64 *)P[{pc['H_' + name]}] + a * {n}; "
+                 f"const i64 AN = A * {n};")
+        blk = CBlock("i64")
+        r = trace_step_c(blk, name, lr, prof, "v", sp, "seed", cn.index, "n")
+        o.append(f"        for (int n = 0; n < {n}; n++) {{ const i64 v = H[(now - 1) * AN + n]; "
+                 + " ".join(blk.lines) + f" H[now * AN + n] = {blk.num(r)}; }} }}")
+    o.append(f"      for (int i = 0; i < {Pn}; i++) if (xs[i]) TX[i] = now;")
+    if lr.post_port is not None:
+        o.append(f"      for (int j = 0; j < {Q}; j++) if (ys[j]) TY[j] = now;")
+    o.append(f"      if (now == {T}) {{")
+    o.append(f"        i64 *Tg = (i64 *)P[{pc['T']}] + a * {Q * Pn}, *Wg = (i64 *)P[{pc['W']}]"
+             f" + a * {Q * Pn}, *Dg = (i64 *)P[{pc['D']}] + a * {Q * Pn}; (void)Dg;")
+    o.append(f"        const i64 *trs = (const i64 *)P[{p2['traces']}]; (void)trs;")
+    for y in ys:
+        if f"y{y}" not in lr.spike_traces:
+            o.append(f"        const i64 *yv{y} = trs + {y - 1} * A * {N2} + a * {N2};")
+    for K in us:
+        o.append(f"        const i64 u{K} = ((step / {T}) & {lit((1 << K) - 1)}) == 0;")
+    o.append(f"        i64 *clips = (i64 *)P[{pc['clips']}];")
+    o.append(f"        for (int s2 = 0; s2 < {int(cn.mask.sum())}; s2++) {{")
+    o.append(f"          const int j = c{c}_sj[s2], i = c{c}_si[s2], f = j * {Pn} + i;")
+    o.append("          i64 t = Tg[f], w = Wg[f], d = " + ("Dg[f]" if cs.D is not None else "0")
+             + "; (void)d; const i64 x0 = TX[i] > 0, y0 = TY[j] > 0; (void)x0; (void)y0;")
+    for y in ys:
+        if f"y{y}" not in lr.spike_traces:
+            o.append(f"          const i64 y{y} = yv{y}[j];")
+    for name, dep in trace_reads(lr):
+        n, k = (Pn, "i") if name[0] == "x" else (Q, "j")
+        at = {"x0": "TX[i]", "y0": "TY[j]", "e": str(T)}[dep]
+        o.append(f"          const i64 {name}_{dep} = ((const i64 *)P[{pc['H_' + name]}])"
+                 f"[({at}) * A * {n} + a * {n} + {k}];")
+    blk = CBlock("i64")
+
+    def bits(ri: int, d: int) -> CVal:
+        return CVal(f"synapse_bits(seed, {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, "
+                    f"(u64)i, {int(d)})")
+
+    for ri, rule, new, clipped in sem.learn_synapse(blk, lr, sem.learning_ranges(prof),
+                                                    epoch_vars(lr), bits):
+        blk.emit(f"clips[a] += {blk.flag(clipped)}; {rule.target} = {blk.num(new)};")
+    o.extend("          " + x for x in blk.lines)
+    o.append("          Tg[f] = t; Wg[f] = w;" + (" Dg[f] = d;" if cs.D is not None else ""))
+    o.append("        }")
+    for name in lr.spike_traces:
+        n = Pn if name[0] == "x" else Q
+        o.append(f"        {{ i64 *H = (i64 *)P[{pc['H_' + name]}] + a * {n}; "
+                 f"memcpy(H, H + {T} * A * {n}, {n} * sizeof(i64)); }}")
+    o.append(f"        memset(TX, 0, {Pn} * sizeof(i64)); memset(TY, 0, {Q} * sizeof(i64));")
     o.append("      }")
     o.append("    }")
     return o

@@ -43,8 +43,9 @@ from ucc.isa.kernels import CVal
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .. import semantics as sem
+from ..faults import PORT_CODE
 from .cblock import CBlock
-from .cgen import (HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
+from .cgen import (CONN_FIELDS, HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
                    kernel, lit, pointer_table, trace_index, written_before_read)
 from .lanes_step import RUNNER, emit_block, emit_tables, emit_transfer, probe_rows
 from .plan import Buf, ConnPlan, PopPlan
@@ -54,7 +55,7 @@ LB = Width(32).LB                  # agents per block with int32 lanes (the defa
 
 POP_SLOTS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
              "acc_clips", "trace_clips")
-CONN_SLOTS = ("W", "T", "clips")
+CONN_SLOTS = CONN_FIELDS
 
 VECTOR_HEADER = r"""
 /* lane_t: a narrow lane value (LANE_BITS); V one per lane; VW the same lanes as int64 */
@@ -248,6 +249,7 @@ def _pop_function(pp: PopPlan, prof, kern) -> list[str]:
         for t in range(pp.T):
             o.append(f"  lane_t *YB{t} = L + {pp.tr[t]}; i64 *YC{t} = (i64 *)(L + {pp.trc[t]}); (void)YB{t}; "
                      f"(void)YC{t};")
+    checked = sem.checked_ports(pp.prog, prof)
     temps = written_before_read(ops)        # temporaries cannot keep a population awake
     g = gate_prefix(ops, prof)
     gate_off = ""
@@ -258,10 +260,21 @@ def _pop_function(pp: PopPlan, prof, kern) -> list[str]:
         gate_off = (f"{{ lane_t *px = R{x} + n * LB; const V old = LD(px), "
                     f"nw = VALID ? ZV : old;{mark} ST(px, nw); continue; }}")
         if pp.accu[port]:        # one gate for all neurons: tested once, before the loop
-            o.append(f"  if (!ANY(UA{port} & VALID)) {{ for (int n = 0; n < {N}; n++) "
+            # (not under --strict when a port is checked: every neuron's ports are)
+            unless = "!strict && " if checked else ""
+            o.append(f"  if ({unless}!ANY(UA{port} & VALID)) {{ for (int n = 0; n < {N}; n++) "
                      f"{gate_off} *snd_out = 0; *chg_out = chg; return; }}")
             gate_off = ""
     o.append(f"  for (int n = 0; n < {N}; n++) {{")
+    for q, lo, hi in checked:
+        # --strict: the neuron's step begins with its ports in their declared ranges; a
+        # lane keeps its first fault (its value and port in the address slot, as cgen's)
+        blk = CBlock("V", "ZV")
+        bad = blk.flag(sem.outside_port_range(blk, CVal("pv"), lo, hi))
+        o.append(f"    if (strict) {{ const V pv = {pp.acc_now(q)}, e = VALID & {bad}; "
+                 f"if (ANY(e)) for (int l2 = 0; l2 < LB; l2++) if (e[l2] && !F[LB + l2]) {{ "
+                 f"F[l2] = step; F[LB + l2] = 3; F[2 * LB + l2] = KPOP; F[3 * LB + l2] = n; "
+                 f"F[4 * LB + l2] = (i64)pv[l2] * {lit(PORT_CODE)} + {int(q)}; *bad = 1; }} }}")
     if gate_off:
         o.append(f"    if (!ANY({pp.acc_now(port)} & VALID)) {gate_off}")
     for r in pp.used:

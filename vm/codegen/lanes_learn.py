@@ -11,7 +11,7 @@ from ucc.isa.kernels import CVal
 
 from .. import semantics as sem
 from .cblock import CBlock
-from .cgen import lit, rule_inputs, rule_vars
+from .cgen import epoch_vars, lit, rule_inputs, rule_vars, trace_reads
 from .plan import ConnPlan
 from .width import rule_fits32
 
@@ -235,7 +235,7 @@ def _syz_rows(name, cp, prof, ranges, ys) -> list[str]:
                 x = rule_vars(True, zero=("x0",))
                 new, clipped = sem.rule_update(
                     blk, rule, lr.rounding,
-                    lambda v, tv=rule.target, x=x: CVal("nv") if v == tv else x(v),
+                    lambda v, dep="", tv=rule.target, x=x: CVal("nv") if v == tv else x(v, dep),
                     ranges[rule.target])
                 body.append(f"  {{ lane_t *px = L + {off[rule.target]} + s * LB; "
                             f"const V nv = LD(px); " + " ".join(blk.lines)
@@ -301,3 +301,104 @@ def _synapse_macro(name, cp, prof, ranges, stoch, ys, zero_x: bool) -> list[str]
         apply("ch2", False)
         syn.append(f"    }} chs = ANY({nar('ch2')} & VALID); }} }} while (0)")
     return syn
+
+
+def learn_epochs_stage(cp: ConnPlan, prof) -> list[str]:
+    """The stage of a connection whose learning keeps traces, epochs, y0 or delays
+    (vm.codegen.cgen.learn_epochs over lanes): every step its kept traces decay and rise
+    (vm.semantics.trace_step) and the spike times are noted; at each epoch's end every
+    synapse's rules apply (vm.semantics.learn_synapse), with no skipping.  A kept trace
+    read at a lane's spike time picks that lane's row of the epoch's history."""
+    cn, c, lr = cp.cn, cp.c, cp.cn.learning
+    pre, post = cp.pre, cp.post
+    pq, T, Q, Pn = int(cn.pre_port), int(lr.t_epoch), cp.Q, cp.Pn
+    _, us, ys = rule_inputs(lr, prof)
+    top = (1 << prof.trace_bits) - 1
+    o = [f"    {{ /* learning with epochs and traces, conn {c} */",
+         f"      const lane_t *XS = L + (par ? {pre.sent[0][pq]} : {pre.sent[1][pq]});",
+         f"      lane_t *TX = L + {cp.tx}, *TY = L + {cp.ty}; (void)TY;",
+         f"      const int now = (int)(step % {T}) + 1;"]
+    if lr.post_port is not None:
+        bp = int(lr.post_port)
+        o.append(f"      const lane_t *YS = L + (par ? {post.sent[1][bp]} : {post.sent[0][bp]});")
+    for name, off in cp.hist.items():
+        n = cp.trace_size(name)
+        spikes = "XS" if name[0] == "x" else "YS"
+        blk = CBlock("V", "ZV")
+
+        def bits(name=name) -> CVal:
+            blk.emit(f"V rb; for (int l = 0; l < LB; l++) rb[l] = synapse_bits((u64)SEED[l], "
+                     f"{int(cn.index)}ULL, {sem.trace_stream(name)}ULL, (u64)step, (u64)n, 0ULL, "
+                     f"{sem.DECAY_BITS});")
+            return CVal("rb")
+        r = sem.trace_step(blk, CVal("v"), CVal("sp", cond=True), lr.spike_traces[name], top,
+                           bits)
+        o.append(f"      {{ lane_t *H = L + {off}; for (int n = 0; n < {n}; n++) {{ "
+                 f"const V v = LD(H + ((now - 1) * {n} + n) * LB); "
+                 f"const V sp = LD({spikes} + n * LB) != 0; (void)sp; " + " ".join(blk.lines)
+                 + f" ST(H + (now * {n} + n) * LB, {blk.num(r)}); }} }}")
+    o.append(f"      for (int i = 0; i < {Pn}; i++) ST(TX + i * LB, LD(XS + i * LB) != 0 ? "
+             f"ZV + now : LD(TX + i * LB));")
+    if lr.post_port is not None:
+        o.append(f"      for (int j = 0; j < {Q}; j++) ST(TY + j * LB, LD(YS + j * LB) != 0 ? "
+                 f"ZV + now : LD(TY + j * LB));")
+    o.append(f"      if (now == {T}) {{")
+    narrow = pre.lw.bits == 64 or rule_fits32(lr, prof)
+    V, Z = ("V", "ZV") if narrow else ("VW", "ZW")
+
+    def wid(x: str) -> str:
+        return x if narrow else f"WID({x})"
+
+    def nar(x: str) -> str:
+        return x if narrow else f"NAR({x})"
+
+    o.append(f"        V CL{c} = ZV;")
+    for K in us:
+        o.append(f"        const {V} u{K} = {Z} + (((step / {T}) & {lit((1 << K) - 1)}) == 0);")
+    o.append(f"        for (int s2 = 0; s2 < {len(cp.syn)}; s2++) {{")
+    o.append(f"          const int j = c{c}_sj[s2], i = c{c}_si[s2]; (void)j; (void)i;")
+    o.append(f"          lane_t *Tg = L + {cp.Tg} + s2 * LB, *Wg = L + {cp.W} + s2 * LB;")
+    dl = f"L + {cp.delays} + s2 * LB" if cp.delays is not None else None
+    o.append(f"          {V} t = {wid('LD(Tg)')}, w = {wid('LD(Wg)')}, d = "
+             + (wid(f"LD({dl})") if dl else Z) + "; (void)d;")
+    o.append("          const V txv = LD(TX + i * LB), tyv = LD(TY + j * LB); (void)txv; (void)tyv;")
+    o.append(f"          const {V} x0 = {wid('(txv > 0) & 1')}, y0 = {wid('(tyv > 0) & 1')}; "
+             f"(void)x0; (void)y0;")
+    for y in ys:
+        if f"y{y}" not in lr.spike_traces:
+            o.append(f"          const {V} y{y} = {wid(f'LD(L + {post.tr[y - 1]} + j * LB)')};")
+    for name, dep in trace_reads(lr):
+        n, k = (Pn, "i") if name[0] == "x" else (Q, "j")
+        H = f"L + {cp.hist[name]}"
+        if dep == "e":
+            o.append(f"          const {V} {name}_e = {wid(f'LD({H} + ({T} * {n} + {k}) * LB)')};")
+        else:
+            at = "txv" if dep == "x0" else "tyv"
+            o.append(f"          V {name}_{dep}n = ZV; for (int q = 0; q <= {T}; q++) "
+                     f"{name}_{dep}n = {at} == q ? LD({H} + (q * {n} + {k}) * LB) : "
+                     f"{name}_{dep}n;")
+            o.append(f"          const {V} {name}_{dep} = {wid(f'{name}_{dep}n')};")
+    blk = CBlock(V, Z, clipw=not narrow)
+
+    def rule_bits(ri: int, d: int) -> CVal:
+        blk.emit(f"{V} rb{ri}; for (int l = 0; l < LB; l++) rb{ri}[l] = synapse_bits("
+                 f"(u64)SEED[l], {int(cn.index)}ULL, {ri}ULL, (u64)step, (u64)j, (u64)i, "
+                 f"{int(d)});")
+        return CVal(f"rb{ri}")
+
+    for ri, rule, new, clipped in sem.learn_synapse(blk, lr, sem.learning_ranges(prof),
+                                                    epoch_vars(lr), rule_bits):
+        blk.emit(f"CL{c} -= {nar(blk.flag(clipped))}; {rule.target} = {blk.num(new)};")
+    o.extend("          " + x for x in blk.lines)
+    o.append(f"          ST(Tg, {nar('t')}); ST(Wg, {nar('w')});"
+             + (f" ST({dl}, {nar('d')});" if dl else ""))
+    o.append("        }")
+    o.append(f"        STW(L + {cp.clips}, LDW(L + {cp.clips}) + WID(CL{c}));")
+    for name, off in cp.hist.items():
+        n = cp.trace_size(name)
+        o.append(f"        memcpy(L + {off}, L + {off} + {T * n} * LB, {n} * LB * sizeof(lane_t));")
+    o.append(f"        memset(TX, 0, {Pn} * LB * sizeof(lane_t)); "
+             f"memset(TY, 0, {Q} * LB * sizeof(lane_t));")
+    o.append("      }")
+    o.append("    }")
+    return o

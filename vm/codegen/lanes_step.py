@@ -12,7 +12,7 @@ from ucc.isa.kernels import I64_MAX, I64_MIN, C, CVal
 from .. import semantics as sem
 from .cblock import CBlock
 from .cgen import CodegenError, carray, csr, injection_neurons, lit
-from .lanes_learn import learn_stage
+from .lanes_learn import learn_epochs_stage, learn_stage
 from .plan import Buf, ConnPlan, PopPlan
 from .width import PENDING_BOUND
 
@@ -71,6 +71,18 @@ def _transfer_rows(pplans, cplans, S, prof) -> list[tuple]:
             rows += [(X_SYN, s[f], cp.Q * cp.Pn, off, len(cp.syn), 0, cp.c, 0, *r)
                      for f, off, r in (("W", cp.W, prof.weight_range), ("T", cp.Tg, prof.tag_range))]
             rows.append((X_AGENT, s["clips"], 0, cp.clips, 1, 0, 0, 1, *no))
+            if cp.epochs:
+                lr = cp.cn.learning
+                if cp.delays is not None:
+                    rows.append((X_SYN, s["D"], cp.Q * cp.Pn, cp.delays, len(cp.syn), 0, cp.c,
+                                 0, *sem.learning_ranges(prof)["d"]))
+                for name, off in cp.hist.items():
+                    n = cp.trace_size(name)
+                    rows += [(X_NEURON, s[f"H_{name}"], k, off + k * n * cp.pre.lw.LB, n, 0,
+                              0, 0, 0, (1 << prof.trace_bits) - 1)
+                             for k in range(lr.t_epoch + 1)]
+                rows += [(X_NEURON, s["TX"], 0, cp.tx, cp.Pn, 0, 0, 0, 0, lr.t_epoch),
+                         (X_NEURON, s["TY"], 0, cp.ty, cp.Q, 0, 0, 0, 0, lr.t_epoch)]
         elif cp.wrange is not None:    # non-plastic weights (read in place): checked only
             rows.append((X_WEIGHTS, S[("conn", cp.c)]["W"], 0, 0, cp.Q * cp.Pn, 2, 0, 0,
                          *cp.wrange))
@@ -360,7 +372,7 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         o.append("}")
         if cp.plastic:
             o.append(f"STAGE learn{cp.c}(blk_t *b) {{ BLK")
-            o.extend(learn_stage(cp, prof))
+            o.extend(learn_epochs_stage(cp, prof) if cp.epochs else learn_stage(cp, prof))
             o.append("}")
     return o
 

@@ -114,3 +114,18 @@ class ConnPlan:
             self.my = buf.take(T * self.Q)         # memo: traces as then
             # two lists of the synapses the last evaluation changed (int32 indices)
             self.D = buf.take(-(-2 * 4 * len(self.syn) // (buf.lw.es * buf.lw.LB)) or 1)
+        self.epochs = self.plastic and not cs.conn.learning.plain
+        if self.epochs:
+            # learning with epochs and kept traces (lanes_learn.learn_epochs_stage): the
+            # delays, each kept trace over the epoch (t_epoch + 1 rows of its neurons),
+            # and the within-epoch spike times TX (pre) and TY (post)
+            lr = cs.conn.learning
+            self.delays = buf.take(len(self.syn)) if cs.D is not None else None
+            self.hist = {name: buf.take((lr.t_epoch + 1) * self.trace_size(name))
+                         for name in lr.spike_traces}
+            self.tx = buf.take(self.Pn)
+            self.ty = buf.take(self.Q)
+
+    def trace_size(self, name: str) -> int:
+        """Neurons of kept trace ``name``: the pre-synaptic (x) or post-synaptic (y) ones."""
+        return self.Pn if name[0] == "x" else self.Q

@@ -57,7 +57,8 @@ def native32(op, prof) -> bool:
 def rule_fits32(lr, prof) -> bool:
     """Whether a connection's rules compute exactly on int32 lanes: every sum of
     products (scaled by 2^D), plus rounding and the target's own value, fits int32."""
-    ranges = {"t": prof.tag_range, "w": prof.weight_range}
+    ranges = {"t": prof.tag_range, "w": prof.weight_range,
+              "d": (0, (1 << prof.delay_bits) - 1)}
     for rule in lr.rules:
         lo, hi = ranges[rule.target]
         if rule.worst_total(prof) + (1 << rule.denominator_bits) + max(-lo, hi) > INT32_MAX:

@@ -16,7 +16,7 @@ from ucc.isa.kernels import Array
 from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 
 from .. import semantics as S
-from ..faults import fault_from
+from ..faults import fault_from, port_fault_code
 from ..rng import synapse_bits
 from ..state import State
 
@@ -148,7 +148,13 @@ class BatchedEngine:
         pc = None               # masked mode: (A, N) int64
         cycles = 0
         fault_addr = None       # (A, N) first faulting address, or None
-        fault_kind = None       # (A, N) 1 = overflow, 2 = cycles
+        fault_kind = None       # (A, N) 1 = overflow, 2 = cycles, 3 = port
+        if self.strict:         # a neuron's step begins with its ports in their declared ranges
+            for q, lo, hi in S.checked_ports(prog, prof):
+                bad = S.outside_port_range(m, ps.acc[q], lo, hi)
+                if bad.any():
+                    fault_addr, fault_kind = self._note(fault_addr, fault_kind, bad,
+                                                        port_fault_code(ps.acc[q], q), 3)
         for op in ops:
             addr = op.addr
             if uniform:
@@ -237,7 +243,7 @@ class BatchedEngine:
         if fault_addr is not None:
             hit = np.argwhere(fault_addr < np.iinfo(I64).max)
             a, n = (int(x) for x in hit[0])          # lowest agent, then lowest neuron
-            kind = "overflow" if fault_kind[a, n] == 1 else "cycles"
+            kind = {1: "overflow", 2: "cycles", 3: "port"}[int(fault_kind[a, n])]
             raise fault_from(kind, ps, n, a, st.step, int(fault_addr[a, n]), prof)
 
     @staticmethod
@@ -266,6 +272,9 @@ class BatchedEngine:
         for cs in st.conns:
             c = cs.conn
             if not c.plastic:
+                continue
+            if not c.learning.plain:
+                self.learn_epochs(cs)
                 continue
             pre, post = st.pops[c.pre], st.pops[c.post]
             x0 = pre.dsent[c.pre_port]
@@ -312,13 +321,84 @@ class BatchedEngine:
                 memo[ri] = None if changed else \
                     (key, {v: post.traces[int(v[1:]) - 1].copy() for v in ys})
 
+    def learn_epochs(self, cs) -> None:
+        """A connection whose learning keeps traces, epochs, y0 or delays: its traces
+        step every step (vm.semantics.trace_step), and at each epoch's end every rule
+        is evaluated over all agents and synapses (no skipping)."""
+        st, prof, m = self.st, self.prof, self.m
+        c, step = cs.conn, st.step
+        lr = c.learning
+        pre, post = st.pops[c.pre], st.pops[c.post]
+        T = lr.t_epoch
+        now = S.epoch_time(step, T)
+        A = st.agents
+        xs = pre.dsent[c.pre_port]
+        ys = post.sent[lr.post_port] if lr.post_port is not None else \
+            np.zeros((A, post.pop.size), dtype=bool)
+        top = (1 << prof.trace_bits) - 1
+        for name, tr in lr.spike_traces.items():
+            H = cs.H[name]
+            n = H.shape[2]
+
+            def bits(name=name, n=n):
+                return synapse_bits(self.seeds_u64[:, None], np.uint64(c.index),
+                                    np.uint64(S.trace_stream(name)), np.uint64(step),
+                                    np.arange(n, dtype=np.uint64)[None, :], np.uint64(0),
+                                    S.DECAY_BITS).astype(I64)
+            H[now] = S.trace_step(m, H[now - 1], xs if name[0] == "x" else ys, tr, top, bits)
+        cs.TX[xs] = now
+        cs.TY[ys] = now
+        if now < T:
+            return
+        TX, TY = cs.TX, cs.TY
+        arrays = {"t": cs.T, "w": cs.W, "d": cs.D}
+        ai = np.arange(A)[:, None]
+        Q, Pn = c.mask.shape
+
+        def var(v, dep=""):
+            if v[0] == "u":
+                return S.decimation(step, T, int(v[1:]))
+            if v == "x0":
+                return (TX > 0).astype(I64)[:, None, :]
+            if v == "y0":
+                return (TY > 0).astype(I64)[:, :, None]
+            if v in cs.H:                          # read at the dependency's spike
+                H = cs.H[v]
+                if v[0] == "x":
+                    if dep == "x0":
+                        return H[TX, ai, np.arange(Pn)[None, :]][:, None, :]
+                    if dep == "y0":                # (A, post, pre): x_i at post j's spike
+                        return H[TY[:, :, None], ai[:, :, None], np.arange(Pn)[None, None, :]]
+                    return H[T][:, None, :]
+                if dep == "x0":                    # y_j at pre i's spike
+                    return H[TX[:, None, :], ai[:, :, None], np.arange(Q)[None, :, None]]
+                if dep == "y0":
+                    return H[TY, ai, np.arange(Q)[None, :]][:, :, None]
+                return H[T][:, :, None]
+            if v[0] == "y":
+                return post.traces[int(v[1:]) - 1][:, :, None]
+            return arrays[v]
+
+        def bits(ri, d):
+            return self._uniform(cs, ri, step, d)
+
+        ranges = S.learning_ranges(prof)
+        for ri, rule, new, clipped in S.learn_synapse(m, lr, ranges, var, bits):
+            old = arrays[rule.target]
+            cs.clips += (clipped & c.mask).sum(axis=(1, 2))
+            old[...] = np.where(c.mask, new, old)
+        for H in cs.H.values():
+            H[0] = H[T]
+        TX[...] = 0
+        TY[...] = 0
+
     @staticmethod
     def _lookup(x0, x0_any: bool, post, arrays: dict, step: int):
         """The variables of a connection's rules over (agents, post, pre), broadcastable,
         for vm.semantics; None: zero everywhere."""
         x0v = []
 
-        def var(v):
+        def var(v, dep=""):
             if v[0] == "u":
                 return 1 if step % (1 << int(v[1:])) == 0 else 0
             if v == "x0":

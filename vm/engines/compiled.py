@@ -148,7 +148,7 @@ class CompiledEngine:
             ps_aux = {"idle": np.zeros(A, np.uint8), "dirty": np.ones(A, np.uint8),
                       "sdirty": np.ones((A, 2), np.uint8)}
             self.aux.append(ps_aux)
-        self.caux = [{"T": cs.T if cs.T is not None else np.zeros(1, I64)} for cs in self.conns]
+        self.caux = [self._conn_arrays(cs) for cs in self.conns]
         self.seeds = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds], dtype=np.uint64)
         self.hp = np.zeros(max(len(self.pops), 1), np.uint8)
         self.io = np.zeros(9, I64)              # (io[8]: vm.engines.lanes, refused blocks only)
@@ -168,6 +168,16 @@ class CompiledEngine:
         self._keep = keep
         self.ptrs = ptrs
         self.skipped = 0
+
+    @staticmethod
+    def _conn_arrays(cs) -> dict:
+        """A connection's learning arrays for the pointer table; one zero where the
+        connection has none (a static one, a rule without delays, a trace not kept)."""
+        none = np.zeros(1, I64)
+        arrays = {"T": cs.T, "D": cs.D, "TX": getattr(cs, "TX", None),
+                  "TY": getattr(cs, "TY", None)}
+        arrays.update({f"H_{n}": cs.H.get(n) for n in cgen.TRACE_NAMES})
+        return {k: none if v is None else v for k, v in arrays.items()}
 
     def _array(self, key):
         if key[0] == "seeds":
@@ -222,7 +232,7 @@ class CompiledEngine:
             hit = [(int(f[a, 0]), int(f[a, 2]), a, int(f[a, 3])) for a in range(st.agents)
                    if f[a, 1]]
             step, k, a, n = min(hit)
-            kind = "overflow" if f[a, 1] == 1 else "cycles"
+            kind = {1: "overflow", 2: "cycles", 3: "port"}[int(f[a, 1])]
             done = step - st.step + 1           # begin_step ran for the faulting step
             self._advance(done, step)
             raise fault_from(kind, self.pops[k], n, a, step, int(f[a, 4]), st.net.profile)

@@ -15,7 +15,7 @@ from ucc.isa.kernels import Scalar
 from ucc.isa.table import ALU, BRANCH, END, JUMP, READ, SEND, TRACE
 
 from .. import semantics as S
-from ..faults import fault_from
+from ..faults import fault_from, port_fault_code
 from ..rng import synapse_bits
 from ..state import State
 
@@ -30,6 +30,8 @@ class ReferenceEngine:
         self.executed = 0                    # instructions executed (all neurons, agents)
         p = state.net.profile
         self.m = Scalar.for_profile(p)
+        # input ports whose declared range --strict checks, per population
+        self.checked = {name: S.checked_ports(ps.prog, p) for name, ps in state.pops.items()}
 
     # ------------------------------------------------------------ one step
     def step(self) -> None:
@@ -78,6 +80,11 @@ class ReferenceEngine:
     def run_neuron(self, ps, a: int, n: int) -> None:
         st, m, prof = self.st, self.m, self.st.net.profile
         prog = ps.prog
+        if self.strict:     # a neuron's step begins with its ports in their declared ranges
+            for q, lo, hi in self.checked[ps.pop.name]:
+                v = int(ps.acc[q, a, n])
+                if S.outside_port_range(m, v, lo, hi):
+                    raise fault_from("port", ps, n, a, st.step, port_fault_code(v, q), prof)
         R = [int(x) for x in ps.regs[:, a, n]]
         before = list(R)
         names = prog.reg_names() if self.trace else None
@@ -142,40 +149,87 @@ class ReferenceEngine:
 
     # ------------------------------------------------------------ learning
     def learn(self) -> None:
-        st, prof, m = self.st, self.st.net.profile, self.m
+        st, prof = self.st, self.st.net.profile
         step = st.step
         ranges = S.learning_ranges(prof)
+        top = (1 << prof.trace_bits) - 1
         for cs in st.conns:
             c = cs.conn
             if not c.plastic:
                 continue
+            lr = c.learning
             pre, post = st.pops[c.pre], st.pops[c.post]
+            T = lr.t_epoch
+            now = S.epoch_time(step, T)
+            for a in range(st.agents):
+                self.update_traces(cs, pre, post, a, now, top)
+            if now < T:
+                continue                        # the rules apply at the epoch's end
             for a in range(st.agents):
                 seed = int(st.seeds[a])
                 for j in range(post.pop.size):
                     for i in range(pre.pop.size):
-                        if not c.mask[j, i]:
-                            continue
-                        val = {"t": int(cs.T[a, j, i]), "w": int(cs.W[a, j, i]),
-                               "x0": 1 if pre.dsent[c.pre_port, a, i] else 0}
-                        for k in range(1, prof.traces + 1):
-                            val[f"y{k}"] = int(post.traces[k - 1, a, j])
+                        if c.mask[j, i]:
+                            self.learn_synapse(cs, post, a, j, i, seed, ranges)
+            for H in cs.H.values():              # the next epoch starts from this one's end
+                H[0] = H[T]
+            cs.TX[...] = 0
+            cs.TY[...] = 0
 
-                        def var(v, val=val):
-                            if v[0] == "u":              # 1 at steps that are multiples of 2^K
-                                return 1 if step % (1 << int(v[1:])) == 0 else 0
-                            return val[v]
+    def update_traces(self, cs, pre, post, a: int, now: int, top: int) -> None:
+        """One step of connection ``cs``'s spike-driven traces for agent ``a``: each
+        decays and rises on its neuron's spike (vm.semantics.trace_step); the spike times
+        within the epoch are noted."""
+        c, st, m = cs.conn, self.st, self.m
+        lr = c.learning
+        seed = int(st.seeds[a])
+        xs = [bool(pre.dsent[c.pre_port, a, i]) for i in range(pre.pop.size)]
+        ys = [lr.post_port is not None and bool(post.sent[lr.post_port, a, j])
+              for j in range(post.pop.size)]
+        for name, tr in lr.spike_traces.items():
+            H = cs.H[name]
+            for n, spiked in enumerate(xs if name[0] == "x" else ys):
+                def bits(n=n, name=name):
+                    return synapse_bits(seed, c.index, S.trace_stream(name), st.step, n, 0,
+                                        S.DECAY_BITS)
+                H[now, a, n] = S.trace_step(m, int(H[now - 1, a, n]), spiked, tr, top, bits)
+        for i, spiked in enumerate(xs):
+            if spiked:
+                cs.TX[a, i] = now
+        for j, spiked in enumerate(ys):
+            if spiked:
+                cs.TY[a, j] = now
 
-                        def bits(ri, d, seed=seed, conn=c.index, j=j, i=i):
-                            return synapse_bits(seed, conn, ri, step, j, i, d)
+    def learn_synapse(self, cs, post, a: int, j: int, i: int, seed: int, ranges) -> None:
+        """Every rule of the connection on synapse (j, i) of agent ``a``, at the end of
+        an epoch (vm.semantics.learn_synapse)."""
+        c, st, m = cs.conn, self.st, self.m
+        lr, step = c.learning, st.step
+        T = lr.t_epoch
+        tx, ty = int(cs.TX[a, i]), int(cs.TY[a, j])
+        syn = {"t": cs.T, "w": cs.W, "d": cs.D}
 
-                        new = {"t": val["t"], "w": val["w"]}
-                        for ri, rule, v, clipped in S.learn_synapse(m, c.learning, ranges, var,
-                                                                    bits):
-                            if clipped:
-                                cs.clips[a] += 1
-                            new[rule.target] = v
-                            if self.trace and v != (cs.T if rule.target == "t" else cs.W)[a, j, i]:
-                                self.trace(f"  learn {c.name}[{j},{i}]: {rule.target} = {v}")
-                        cs.T[a, j, i] = new["t"]
-                        cs.W[a, j, i] = new["w"]
+        def var(v, dep=""):
+            if v[0] == "u":                      # 1 in epochs that are multiples of 2^K
+                return S.decimation(step, T, int(v[1:]))
+            if v == "x0":
+                return 1 if tx else 0
+            if v == "y0":
+                return 1 if ty else 0
+            if v in cs.H:                        # read at the dependency's spike
+                k = tx if dep == "x0" else ty if dep == "y0" else T
+                return int(cs.H[v][k, a, i if v[0] == "x" else j])
+            if v[0] == "y":                      # a trace the post program sets
+                return int(post.traces[int(v[1:]) - 1, a, j])
+            return int(syn[v][a, j, i])
+
+        def bits(ri, d):
+            return synapse_bits(seed, c.index, ri, step, j, i, d)
+
+        for ri, rule, v, clipped in S.learn_synapse(m, lr, ranges, var, bits):
+            if clipped:
+                cs.clips[a] += 1
+            arr = syn[rule.target]
+            if self.trace and v != arr[a, j, i]:
+                self.trace(f"  learn {c.name}[{j},{i}]: {rule.target} = {v}")
+            arr[a, j, i] = v
