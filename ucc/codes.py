@@ -13,7 +13,8 @@ sources (every ``"E0123"``/``"W0123"`` literal of ucc and vm is registered) and 
 Families: E00xx-E07xx the ``.uc`` front end; E090x object files; E091x, E0999 the
 command line; E092x ``ucc eval``; E093x ``ucc experiment``/``report``; E11xx network
 files and run requests; E13xx programs loaded by the VM; E14xx learning rules; E15xx
-run-time faults; W0xxx ``ucc lint``.
+run-time faults; W0xxx ``ucc lint`` of programs (``ucc.lint``); W16xx ``ucc lint`` of
+network files (``vm.netlint``).
 
 Pure data (no imports of ucc or vm): every layer may import it, and it lists the VM's
 codes without importing the VM.
@@ -101,6 +102,8 @@ CODES: dict[str, Code] = {
         "E0913": "bad program name for `ucc new`",
         "E0914": "output file exists",
         "E0915": "unknown diagnostic code for `ucc explain`",
+        "E0916": "a file of the wrong kind for the command",
+        "E0917": "unknown template for `ucc new --from`",
         "E0999": "internal error (a bug in ucc: please report it)",
     }),
     **_family("ucc.cli.eval", {
@@ -134,6 +137,9 @@ CODES: dict[str, Code] = {
         "E1122": "a synapse, index or connection name listed twice",
         "E1123": "connection too large",
         "E1130": "bad run request",
+        "E1131": "bad connection probe (connection, variable or sampling interval)",
+        "E1132": "a probe name that is both a population and a connection",
+        "E1133": "probes would need more memory than allowed",
     }),
     # E114x: policies in and out of the VM (vm.policy)
     **_family("vm.policy", {
@@ -147,11 +153,15 @@ CODES: dict[str, Code] = {
         "E1302": "a branch that is not forward (VM)",
         "E1401": "learning-rule syntax error",
         "E1402": "two learning rules for one target",
+        "E1403": "a learning trace or parameter the connection cannot have",
+        "E1404": "learning rules that mix epochs (uK with different K)",
     }),
     # E15xx: run-time faults (vm.faults.VMFault, reported by `ucc run`)
     **_family("ucc.cli.run", {
         "E1501": "run-time fault: overflow under --strict",
         "E1502": "run-time fault: cycle budget exceeded",
+        "E1503": "run-time fault: an input port's value outside its declared range under "
+                 "--strict",
     }),
     # W0xxx: ucc lint, one check per module
     **_family("ucc.lint.unused", {
@@ -179,6 +189,25 @@ CODES: dict[str, Code] = {
     }),
     **_family("ucc.lint.sends", {
         "W0601": "output port sent twice on one path through a time step",
+    }),
+    # W16xx: ucc lint NET.yaml, the network checks (vm.netlint, one per module)
+    **_family("vm.netlint.traces", {
+        "W1601": "a learning rule reads a post trace the post program never sets",
+    }),
+    **_family("vm.netlint.drive", {
+        "W1602": "the drive into an input port can exceed the port's declared range",
+        "W1603": "the drive into an input port can exceed the accumulator's range",
+    }),
+    **_family("vm.netlint.clips", {
+        "W1604": "a trace value can clip to the profile's trace range",
+    }),
+    **_family("vm.netlint.ports", {
+        "W1605": "an input port nothing connects to or injects into",
+        "W1606": "an output port nothing reads",
+        "W1607": "a population nothing reads",
+    }),
+    **_family("vm.netlint.probes", {
+        "W1608": "a probe of a value that never changes",
     }),
 }
 

@@ -15,7 +15,6 @@ FULL = P.state_range
 
 def prog(body, regs=(), ins=(), outs=(("o", FULL),)):
     registers = [Register(n, i, k, lo, hi, 0) for i, (n, k, lo, hi) in enumerate(regs)]
-    lines = []
     items = []
     for line, it in enumerate(body, 1):
         if isinstance(it, str) and it.endswith(":"):

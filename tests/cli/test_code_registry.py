@@ -39,7 +39,8 @@ def test_codes_are_well_formed():
     for code, c in CODES.items():
         assert re.fullmatch(r"[EW]\d{4}", code), code
         assert c.summary and "\n" not in c.summary and not c.summary.endswith("."), code
-        assert (code[0] == "W") == c.where.startswith("ucc.lint."), code
+        # warnings: the program linter's (ucc.lint) or the network linter's (vm.netlint)
+        assert (code[0] == "W") == c.where.startswith(("ucc.lint.", "vm.netlint.")), code
 
 
 def test_every_code_emitted_is_registered():
@@ -78,8 +79,12 @@ def test_checker_and_linter_read_the_registry():
     from ucc.lint import CHECKS, CODES as LINT
     assert set(FRONT_END) == set(emitted_by("ucc.check"))
     assert all(FRONT_END[c][0] == CODES[c].summary for c in FRONT_END)
-    assert LINT == {c: v.summary for c, v in CODES.items() if c.startswith("W")}
+    assert LINT == {c: v.summary for c, v in CODES.items() if v.where.startswith("ucc.lint.")}
     for mod in CHECKS:
+        assert mod.CODES == emitted_by(mod.__name__), mod.__name__
+    from vm.netlint import CHECKS as NET_CHECKS, CODES as NET
+    assert NET == {c: v.summary for c, v in CODES.items() if v.where.startswith("vm.netlint.")}
+    for mod in NET_CHECKS:
         assert mod.CODES == emitted_by(mod.__name__), mod.__name__
 
 

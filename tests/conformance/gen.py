@@ -167,7 +167,6 @@ def cases_for(mn: str) -> list[dict]:
         c = {"regs": None, "inputs": acc}
         if mn in ALU:
             kinds, fn = ALU[mn]
-            ops = {}
             rd, ra, rb = rng.randrange(NREG - 1), rng.randrange(NREG - 1), rng.randrange(NREG - 1)
             if k % 5 == 4:
                 ra = rb                       # same register for both sources

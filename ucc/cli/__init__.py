@@ -6,7 +6,8 @@ the compiler's commands, nor ``ucc compile`` for numpy and the VM.  This module 
 imports nothing of ucc at load time (``python -m ucc.cli`` loads it before
 :mod:`ucc.boot` has set up the bytecode cache).
 
-Exit status: 0 success, 1 a user error (diagnostics printed), 2 bad usage (click).
+Exit status: 0 success, 1 a user error (diagnostics printed), 2 bad usage (click),
+141 (128 + SIGPIPE) when the reader of stdout went away (:func:`stdout_closed`).
 No input produces a Python traceback: every command body runs under :func:`guarded`,
 which turns :class:`~ucc.diag.DiagnosticError`, :class:`~ucc.profile.ProfileError` and
 ``OSError`` into diagnostics (set ``UCC_TRACEBACK=1`` to see internal errors raw).
@@ -14,8 +15,8 @@ Every code is in the registry :mod:`ucc.codes`.
 
 Adding a command: write a click command in a module here and add
 ``"name": "ucc.cli.module:attr"`` to :data:`COMMANDS`.  The helpers :func:`guarded`,
-:func:`fail`, :func:`load_chip`, :data:`chip_option` and :data:`diag_format_option` are
-meant for such modules.
+:func:`fail`, :func:`load_chip`, :data:`chip_option`, :data:`include_option` and
+:data:`diag_format_option` are meant for such modules.
 """
 from __future__ import annotations
 
@@ -102,10 +103,7 @@ def guarded(fn: Callable) -> Callable:
         except ProfileError as e:
             emit([Diagnostic("error", "E0912", str(e))], fmt)
         except BrokenPipeError:
-            # the reader went away (`ucc ... | head`): stop quietly, as Unix tools do
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            sys.exit(1)
+            stdout_closed()
         except OSError as e:
             emit([Diagnostic("error", "E0910", _os_message(e))], fmt)
         except KeyboardInterrupt:
@@ -118,6 +116,18 @@ def guarded(fn: Callable) -> Callable:
                  fmt)
         sys.exit(1)
     return wrapper
+
+
+EXIT_PIPE = 141     # 128 + SIGPIPE: what a shell reports for a tool stopped by a closed pipe
+
+
+def stdout_closed() -> None:
+    """The reader of stdout went away (``ucc ... | head -1``): stop quietly with status
+    EXIT_PIPE, as a Unix tool killed by SIGPIPE.  stdout then goes to /dev/null, so the
+    interpreter's flush at exit cannot fail again (Python docs, "Note on SIGPIPE")."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    sys.exit(EXIT_PIPE)
 
 
 def _os_message(e: OSError) -> str:
@@ -136,7 +146,8 @@ def read_source(path: str) -> str:
     except IsADirectoryError:
         raise fail("E0910", f"{path}: is a directory, not a source file") from None
     except FileNotFoundError:
-        raise fail("E0910", f"{path}: no such file") from None
+        from ..diag import did_you_mean_file
+        raise fail("E0910", f"{path}: no such file", did_you_mean_file(path)) from None
     except UnicodeDecodeError as e:
         raise fail("E0910", f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except OSError as e:
@@ -167,6 +178,10 @@ def load_chip(chip: str | None) -> Profile:
 chip_option = click.option(
     "--chip", metavar="FILE_OR_NAME", default=None,
     help="Chip profile: a built-in name (loihi2) or a TOML file. Default: loihi2.")
+include_option = click.option(
+    "-I", "--include-dir", "include_dirs", multiple=True, metavar="DIR",
+    help="Look for included files in DIR (repeatable), before $UCC_PATH and the "
+         "standard library (docs/stdlib.md).")
 diag_format_option = click.option(
     "--format", "diag_format", type=click.Choice(["text", "json"]), default="text",
     show_default=True, help="How diagnostics are printed.")

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import click
 
-from . import (CONTEXT, chip_option, diag_format_option, guarded, load_chip, read_source,
-               write_output)
+from . import (CONTEXT, chip_option, diag_format_option, guarded, include_option, load_chip,
+               read_source, write_output)
 
 
 def _default_output(src: str, emit_fmt: str) -> str:
@@ -21,16 +21,19 @@ def _default_output(src: str, emit_fmt: str) -> str:
               default="json", show_default=True,
               help="json: the .ucx object; listing: address, word, disassembly and source "
                    "line per word; words: one hex word per line.")
+@include_option
 @chip_option
 @diag_format_option
 @guarded
-def compile(file, output, emit_fmt, chip, diag_format):
+def compile(file, output, emit_fmt, include_dirs, chip, diag_format):
     """Compile a neuron program FILE.uc to microcode words."""
+    from .kinds import expect_kind
+    expect_kind(file, "compile", ("source",))
     source = read_source(file)
     profile = load_chip(chip)
     from ..backend.listing import listing, words_text
     from ..frontend import compile_file
-    obj = compile_file(file, profile, source=source)
+    obj = compile_file(file, profile, source=source, include_dirs=include_dirs)
     if emit_fmt == "json":
         import json
         text = json.dumps(obj.to_dict(), indent=1) + "\n"

@@ -35,8 +35,10 @@ def disasm(obj_path, output, chip, annotate, diag_format):
     """Disassemble an object into .uc source that compiles back to identical words."""
     from ..backend.disasm import disassemble
     from ..backend.objfile import load
+    from .kinds import expect_kind
     if Path(obj_path).is_dir():
         raise fail("E0910", f"{obj_path}: is a directory, not an object file")
+    expect_kind(obj_path, "disasm", ("object",))
     obj = load(obj_path)
     profile = load_chip(chip) if chip else _object_chip(obj, obj_path)
     write_output(output, disassemble(obj, profile, obj_path, annotate=annotate))

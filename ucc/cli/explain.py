@@ -39,7 +39,7 @@ def explain_text(code: str, doc: str) -> str | None:
 @diag_format_option
 @guarded
 def explain(code, diag_format):
-    """Explain a diagnostic code (E0xxx, E1xxx or W0xxx) from docs/diagnostics.md."""
+    """Explain a diagnostic code (E0xxx, E1xxx, W0xxx or W16xx) from docs/diagnostics.md."""
     from ..codes import CODES
     from ..docgen import REPO_ROOT
     code = code.upper()

@@ -19,6 +19,9 @@ from . import CONTEXT, chip_option, diag_format_option, guarded, load_chip
 def map_cmd(net, turns, chip, diag_format):
     """Show the neurons, program sizes and neurocores a network NET.yaml needs."""
     from vm.loader import load_network
+
+    from .kinds import expect_kind
+    expect_kind(net, "map", ("network",))
     prof = load_chip(chip) if chip else None
     network = load_network(net, prof)
     prof = network.profile

@@ -2,11 +2,13 @@
 
 Exit 0 on success; 1 on a bad network file or a run-time fault (overflow under
 --strict, a program over its cycle budget), with a diagnostic naming population,
-neuron, program line and step; 2 on bad usage.
+neuron, program line and step; 2 on bad usage; 141 when the reader of stdout went away
+(``| head -1``).  Every file (--out, --save-policy) is written before the summary is
+printed, so a closed stdout loses only the rest of the summary.
 """
 from __future__ import annotations
 
-import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -17,25 +19,29 @@ import numpy as np
 from vm.faults import VMFault
 
 from ..diag import Diagnostic, Span, render_all
-from . import CONTEXT, diag_format_option, guarded
+from . import CONTEXT, diag_format_option, guarded, include_option, stdout_closed
 
 PROGRESS_MIN_UPDATES = 2_000_000      # show a progress bar when steps*agents*neurons exceeds
+PROBE_NOTE_BYTES = 256 << 20          # state the probes' memory on stderr from this size on
+OUT_FILES = ("probes.npz", "weights.npz", "summary.json")     # what --out DIR holds
 
 
 def _fault_diag(f: VMFault, sim) -> Diagnostic:
     ps = sim.state.pops[f.pop]
-    loc = ps.prog.obj.source_map[f.addr] if f.addr < len(ps.prog.obj.source_map) else None
+    loc = ps.prog.obj.source_map[f.addr] if 0 <= f.addr < len(ps.prog.obj.source_map) \
+        else None
     span = Span(loc.file, loc.line, loc.col) if loc else None
     if span is not None:
         from ..diag import SOURCES
         text = ps.prog.obj.source_line(f.addr)
         if text is not None:
             SOURCES.supply(loc.file, loc.line, text)
-    code = "E1501" if f.kind == "overflow" else "E1502"
+    code = {"overflow": "E1501", "cycles": "E1502", "port": "E1503"}[f.kind]
     return Diagnostic("error", code,
                       f"run-time fault: {f.detail} in population '{f.pop}' neuron "
                       f"{f.neuron} (agent {f.agent}) at step {f.step}", span,
-                      [f"program {ps.prog.path}, word {f.addr}: {f.where}"])
+                      [f"program {ps.prog.path}, word {f.addr}: {f.where}" if f.addr >= 0
+                       else f.where])
 
 
 @click.command("run", context_settings=CONTEXT)
@@ -57,11 +63,17 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
                    "batched: all agents on numpy arrays; compiled: the network as C, one "
                    "agent at a time; lanes: the network as C++, 16 agents per 512-bit vector "
                    "(int32 lanes; 8 where a value needs int64).")
-@click.option("--probe", "probes", multiple=True, metavar="POP.REG",
-              help="Record a register or port every step (repeatable).")
+@click.option("--probe", "probes", multiple=True, metavar="POP.REG|CONN.VAR[@N]",
+              help="Record a register or port every step, or a connection's weights (w), "
+                   "tags (t), delays (d) or traces (x1, x2, y1..y3) every N steps "
+                   "(repeatable).")
+@click.option("--probe-memory", "probe_memory", type=click.FloatRange(0, min_open=True),
+              default=8.0, show_default=True, metavar="GIB",
+              help="Refuse a run whose probes would hold more than this many GiB.")
 @click.option("--trace", is_flag=True, help="Print every instruction, register write and "
               "spike per step, with source lines (reference engine).")
-@click.option("--strict", is_flag=True, help="Stop at the first overflow event.")
+@click.option("--strict", is_flag=True, help="Stop at the first overflow event, or at a "
+              "value outside an input port's declared range.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Write probes.npz, weights.npz and summary.json here.")
 @click.option("--progress/--no-progress", default=None,
@@ -75,12 +87,14 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
               type=click.Path(dir_okay=False),
               help="Before the run, load this ucc-policy/1 Q-table into the network's "
                    "policy connection (for inference networks).")
+@include_option
 @diag_format_option
 @guarded
-def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_dir,
-        progress, chip, save_policy, policy, diag_format):
+def run(net, steps, updates, seed, agents, engine, probes, probe_memory, trace, strict,
+        out_dir, progress, chip, save_policy, policy, include_dirs, diag_format):
     """Run the network NET.yaml in the VM and print a summary."""
     from vm.loader import load_network
+    from vm.probes import ProbeError
     from vm.sim import Simulation
 
     from ..profile import load_profile
@@ -90,7 +104,9 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
     if trace and engine not in ("auto", "reference"):
         raise click.UsageError("--trace prints the reference interpreter's execution; "
                                "use --engine reference")
-    network = load_network(net, load_profile(chip) if chip else None)
+    from .kinds import expect_kind
+    expect_kind(net, "run", ("network",))
+    network = load_network(net, load_profile(chip) if chip else None, include_dirs)
     if updates is not None:
         if network.gating is None:
             raise _user(f"{net}: --updates needs a 'gating' section (population and "
@@ -100,9 +116,13 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
         steps = network.steps
         if not steps:
             raise _user(f"{net}: no run length: give --steps or --updates, or set 'steps'")
+    echo = _Echo(stop=out_dir is None and save_policy is None)
     try:
         sim = Simulation(network, agents=agents, seed=seed, engine=engine, strict=strict,
-                         trace=click.echo if trace else None, probes=list(probes))
+                         trace=echo if trace else None, probes=list(probes))
+    except ProbeError as e:
+        from ..diag import error
+        raise error(e.code or "E1130", f"--probe: {e.message}", None, *e.notes) from None
     except KeyError as e:
         raise _user(f"--probe: {e.args[0]}") from None
     except RuntimeError as e:                  # vm.engines.compiled.CompilerUnavailable
@@ -115,6 +135,13 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
         from vm.policy import check_target, export_policies
         export_policies(sim, network, {})
         check_target(save_policy, sim.agents)
+    sim.probe_limit = int(probe_memory * 2**30)
+    need = sim.check_probe_memory(steps)
+    if need >= PROBE_NOTE_BYTES:
+        click.echo(f"note: the probes of this run will hold {need / 2**20:,.0f} MiB",
+                   err=True)
+    if out_dir is not None:                        # diagnose now, not after a long run
+        _out_dir(out_dir)
     work = steps * sim.agents * network.neurons()
     show = progress if progress is not None else \
         (work >= PROGRESS_MIN_UPDATES and sys.stderr.isatty() and not trace)
@@ -133,13 +160,22 @@ def run(net, steps, updates, seed, agents, engine, probes, trace, strict, out_di
     if fault is not None:
         click.echo(render_all([_fault_diag(fault, sim)], diag_format), err=True)
         sys.exit(1)
-    _summary(net, network, sim, steps, dt, out_dir, engine)
+    # every file first: a reader of stdout that goes away (`| head -1`) loses nothing
+    written = _write_out(net, sim, steps, dt, out_dir, engine) if out_dir is not None \
+        else None
+    names = None
     if save_policy is not None:
         from vm.policy import export_policies, save_policies
         meta = {"platform": "vm", "network": str(net), "engine": engine,
                 "turns_requested": steps // network.gating.period if network.gating
                 else None}
         names = save_policies(export_policies(sim, network, meta), save_policy)
+    if echo.closed:
+        stdout_closed()
+    _summary(net, network, sim, steps, dt, engine)
+    if written is not None:
+        click.echo(f"wrote {Path(out_dir)}/" + ", ".join(written))
+    if names is not None:
         click.echo(f"wrote {len(names)} polic{'y' if len(names) == 1 else 'ies'}: "
                    + (names[0] if len(names) == 1 else f"{save_policy}/seed-*.json"))
     if network.policy and network.policy.get("rate"):
@@ -160,7 +196,81 @@ def _user(msg: str):
     return error("E1130", msg)
 
 
-def _summary(path, network, sim, steps, dt, out_dir, engine) -> None:
+class _Echo:
+    """click.echo for the output written while the run goes on (--trace).  When the
+    reader of stdout goes away, the rest of that output is dropped; the run stops at once
+    (exit 141) if it has no files to write (``stop``), else it runs on, writes its files,
+    and then exits 141."""
+
+    def __init__(self, stop: bool):
+        self.stop = stop
+        self.closed = False
+
+    def __call__(self, message=None, **kw) -> None:
+        if self.closed:
+            return
+        try:
+            click.echo(message, **kw)
+        except BrokenPipeError:
+            if self.stop:
+                raise
+            self.closed = True
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+
+
+def _out_dir(out_dir: str) -> Path:
+    """The --out folder, made if missing; E0911 if it cannot be written."""
+    from . import fail
+    d = Path(out_dir)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise fail("E0911", f"--out {out_dir}: cannot make the folder: "
+                            f"{e.strerror or e}") from None
+    if not os.access(d, os.W_OK | os.X_OK):
+        raise fail("E0911", f"--out {out_dir}: the folder is not writable")
+    return d
+
+
+def _write_out(path, sim, steps, dt, out_dir, engine) -> list[str]:
+    """Write --out DIR (docs/vm.md): each file atomically, summary.json last; a file of
+    OUT_FILES that this run has nothing for is removed, so DIR describes this run only.
+    Returns the names written."""
+    import json
+
+    from ..atomic import atomic_writer, write_atomic
+    d = _out_dir(out_dir)
+    neuron = sim.probe_arrays()
+    arrays = dict(neuron)
+    conn = sim.connection_probe_arrays()
+    for k, (at, values) in conn.items():
+        arrays[k] = values
+        arrays[f"{k}.steps"] = at
+    plastic = {cs.conn.name: cs.W for cs in sim.state.conns if cs.conn.plastic}
+    written = []
+    for name, content in (("probes.npz", arrays), ("weights.npz", plastic)):
+        if content:
+            with atomic_writer(d / name) as f:
+                np.savez_compressed(f, **content)
+            written.append(name)
+        elif (d / name).is_file():
+            (d / name).unlink()
+    ov = sim.overflows()
+    summary = {"network": str(path), "engine": engine, "steps": steps,
+               "agents": sim.agents, "seed": sim.seed, "neurons": sim.net.neurons(),
+               "seconds": dt, "overflows": {k: v.tolist() for k, v in ov.items()},
+               "probes": {k: list(a.shape) for k, a in neuron.items()},
+               "connection_probes": {
+                   p.key: {"connection": p.conn, "var": p.var, "every": p.every,
+                           "shape": list(conn[p.key][1].shape),
+                           "dtype": str(conn[p.key][1].dtype)}
+                   for p in sim.conn_probes}}
+    write_atomic(d / "summary.json", json.dumps(summary, indent=1) + "\n")
+    return written + ["summary.json"]
+
+
+def _summary(path, network, sim, steps, dt, engine) -> None:
     n = network.neurons()
     updates = steps * sim.agents * n
     rate = updates / dt if dt > 0 else float("inf")
@@ -173,25 +283,15 @@ def _summary(path, network, sim, steps, dt, out_dir, engine) -> None:
             click.echo(f"  {k}: {int(v.sum())}")
     else:
         click.echo("overflow events: none")
-    arrays = sim.probe_arrays()
-    for k, a in arrays.items():
+    for k, a in sim.probe_arrays().items():
         last = a[-1, 0] if len(a) else np.zeros(0)
         click.echo(f"probe {k}: shape {tuple(a.shape)}, last (agent 0): "
                    f"{np.array2string(last, max_line_width=100, threshold=20)}")
-    if out_dir is not None:
-        d = Path(out_dir)
-        d.mkdir(parents=True, exist_ok=True)
-        if arrays:
-            np.savez_compressed(d / "probes.npz", **arrays)
-        plastic = {cs.conn.name: cs.W for cs in sim.state.conns if cs.conn.plastic}
-        if plastic:
-            np.savez_compressed(d / "weights.npz", **plastic)
-        summary = {"network": str(path), "engine": engine, "steps": steps,
-                   "agents": sim.agents, "seed": sim.seed, "neurons": n, "seconds": dt,
-                   "overflows": {k: v.tolist() for k, v in ov.items()},
-                   "probes": {k: list(a.shape) for k, a in arrays.items()}}
-        (d / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-        click.echo(f"wrote {d}/" + ", ".join(
-            x for x, c in (("probes.npz", arrays), ("weights.npz", plastic),
-                           ("summary.json", True)) if c))
+    every = {p.key: p.every for p in sim.conn_probes}
+    for k, (at, values) in sim.connection_probe_arrays().items():
+        last = values[-1, 0] if len(values) else np.zeros(0)
+        often = "every step" if every[k] == 1 else f"every {every[k]} steps"
+        click.echo(f"probe {k}: shape {tuple(values.shape)} ({often}), "
+                   f"last (agent 0, step {int(at[-1]) if len(at) else '-'}): "
+                   f"{np.array2string(last, max_line_width=100, threshold=20)}")
 
