@@ -44,6 +44,15 @@ def _inputs(rng, step):
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_lif_is_bit_exact_with_lava(seed):
+    _compare(seed, STEPS, "batched")
+
+
+def test_lif_is_bit_exact_on_every_engine(engine):
+    _compare(4, 120, engine)
+
+
+def _compare(seed: int, steps: int, engine: str) -> None:
+    """The template beside the model for ``steps`` steps on ``engine``."""
     rng = np.random.default_rng(seed)
     p = _params(rng)
     # a few neurons start at Lava's u = 2^23 (u_neg = -2^23), the value two's-complement
@@ -52,10 +61,11 @@ def test_lif_is_bit_exact_with_lava(seed):
     v0 = np.clip(rng.integers(-MAX, MAX, N), -MAX + 1, MAX - 1)
     init = {"u_neg": list(map(int, -u0)), "v": list(map(int, v0))}
     n = Neuron(os.path.abspath(template_path("lif")), size=N,
-               params={k: list(map(int, v)) for k, v in p.items()}, init=init)
+               params={k: list(map(int, v)) for k, v in p.items()}, init=init,
+               engine=engine)
     u, v = u0.astype(np.int64), v0.astype(np.int64)
     seen = {"wrap": 0, "u_max": 0, "clip": 0, "spike": 0}
-    for step in range(STEPS):
+    for step in range(steps):
         a = _inputs(rng, step).astype(np.int64)
         out = n.step(a_in=a[None, :])
         u_prev = u
