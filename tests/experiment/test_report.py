@@ -78,3 +78,57 @@ def test_render_errors(tmp_path):
     assert r.exit_code == 1 and ".gif" in r.output
     r = invoke("render", str(tmp_path / "missing.json"), "-o", str(tmp_path / "x.gif"))
     assert r.exit_code == 1 and "Traceback" not in r.output
+
+
+def _best_cells(text):
+    """The best-agent cell of every table row of a report."""
+    head = "| updates | agents | success % | paper | best agent |"
+    cells, col = [], None
+    for line in text.splitlines():
+        if line.startswith(head):
+            col = [c.strip() for c in line.strip("|").split("|")].index("best agent")
+        elif line.startswith("| ") and col is not None and not line.startswith("|---"):
+            cells.append(line.strip("|").split("|")[col].strip())
+    return cells
+
+
+def test_best_agent_has_no_degenerate_interval():
+    """The best agent is the sample maximum: a bootstrap interval of it always ended at
+    the observed best (e.g. "138.00 [68.2, 138.0]").  It is now reported without an
+    interval, with its seed, and the legend says so."""
+    from ucc.experiment.report import markdown, metrics, summarise
+    from ucc.experiment.runner import read_rows
+    m = metrics([20.0, 80.0, 138.0, 60.0], [False] * 4, np.random.default_rng(0))
+    assert m["best"][0] == 138.0 and np.isnan(m["best"][1]) and np.isnan(m["best"][2])
+    summary = summarise(read_rows(DATA / "agents.csv"))
+    text = markdown(summary)
+    cells = _best_cells(text)
+    assert len(cells) == 2 * 6
+    for cell in cells:
+        assert "[" not in cell, cell
+        value, seed = cell.split(" (seed ")
+        assert float(value) > 0 and seed.rstrip(")").isdigit()
+    legend = text.splitlines()[0]
+    assert "Best agent" in legend and "no interval" in legend
+    for key, m in summary.items():                          # the seed is the best agent's
+        rows = [r for r in read_rows(DATA / "agents.csv")
+                if (r["platform"], r["budget"]) == key]
+        assert max(r["mean_score"] for r in rows) == m["best"][0]
+        assert [r["mean_score"] for r in rows if r["seed"] == m["best_seed"]] == [m["best"][0]]
+
+
+def test_committed_record_builds_the_documented_table_and_figure(tmp_path):
+    """docs/reproduction.md's tables and Fig. 5 are `ucc report docs/figures`: the
+    committed record still builds them, and the tables in the document are that output."""
+    root = Path(__file__).parents[2]
+    md, png = tmp_path / "R.md", tmp_path / "F.png"
+    r = invoke("report", str(root / "docs" / "figures"), "--md", str(md), "--figure", str(png))
+    assert r.exit_code == 0, r.output
+    text = md.read_text(encoding="utf-8")
+    tables = text.split("\n", 2)[2].strip()                 # the legend line is the doc's own
+    assert tables in (root / "docs" / "reproduction.md").read_text(encoding="utf-8")
+    assert all("[" not in c for c in _best_cells(text)) and len(_best_cells(text)) == 22
+
+    import matplotlib.image as mpimg
+    img = mpimg.imread(png)
+    assert img.shape[:2] == (1200, 900) and img[..., :3].std() > 0.05

@@ -5,7 +5,7 @@ Per platform and budget (the random policy is the 0-update point of both platfor
 
 success rate   the fraction of agents whose mean over the trials is >= 195 (solved);
                95% Wilson interval
-best agent     the highest mean score; 95% bootstrap interval
+best agent     the highest mean score, and that agent's seed; no interval (see below)
 top 50%        the mean score of the best half (n // 2, at least 1) of the agents;
                95% bootstrap interval
 all agents     the mean score of all agents; 95% bootstrap interval
@@ -13,6 +13,15 @@ all agents     the mean score of all agents; 95% bootstrap interval
 Bootstrap intervals are percentile intervals of 2000 resamples from a generator
 seeded from (0, platform, budget), so the report is a pure function of agents.csv.  The paper's numbers are
 those its text gives (section IV); the others are marked "—".
+
+The best agent has no interval.  It is the sample maximum, an order statistic: a
+bootstrap resample never holds a value above it, so a percentile interval of it always
+ends at the observed best (and is [200, 200] once a few agents reach the ceiling of
+200) -- it does not measure any uncertainty.  An interval that would mean something,
+for that agent's own expected score, needs its per-trial scores (and would still be
+biased upward by the selection of the best of n); agents.csv keeps only each agent's
+mean, min and max.  ``metrics`` gives the best agent as (value, nan, nan); the table
+shows its value and seed (the lowest seed among ties), the figure no band.
 """
 from __future__ import annotations
 
@@ -25,8 +34,10 @@ import numpy as np
 from .runner import ExperimentError, read_rows
 
 METRICS = ("success", "best", "top50", "all")
-TITLES = {"success": "Success rate (%)", "best": "Best agent", "top50": "Top 50% of agents",
-          "all": "All agents"}
+TITLES = {"success": "Success rate (%)", "best": "Best agent (no interval)",
+          "top50": "Top 50% of agents", "all": "All agents"}
+# how each metric's 95% interval is made; None: the metric is reported without one
+INTERVALS = {"success": "Wilson", "best": None, "top50": "bootstrap", "all": "bootstrap"}
 PLATFORM_NAMES = {"cpu": "CPU", "vm": "VM (Loihi 2 in the paper)"}
 # the numbers the paper's text states (section IV-A); (platform, metric) -> {budget: text}
 PAPER = {
@@ -68,8 +79,8 @@ def metrics(scores: list[float], solved: list[bool], rng) -> dict:
     out = {"n": n, "solved": k}
     lo, hi = wilson(k, n)
     out["success"] = (100.0 * k / n, 100.0 * lo, 100.0 * hi)
-    for name, f in (("best", lambda a: a.max(axis=-1)), ("top50", _top50),
-                    ("all", lambda a: a.mean(axis=-1))):
+    out["best"] = (float(x.max()), math.nan, math.nan)      # no interval: see the docstring
+    for name, f in (("top50", _top50), ("all", lambda a: a.mean(axis=-1))):
         v = float(f(x[None, :])[0])
         b = f(boot)
         out[name] = (v, float(np.percentile(b, 2.5)), float(np.percentile(b, 97.5)))
@@ -101,6 +112,8 @@ def _paper(platform: str, metric: str, budget: int) -> str:
 
 def _val(m, metric):
     v, lo, hi = m[metric]
+    if INTERVALS[metric] is None:
+        return (f"{v:.2f} (seed {m['best_seed']})" if "best_seed" in m else f"{v:.2f}")
     if metric == "success":
         return f"{v:.0f} [{lo:.0f}, {hi:.0f}]"
     return f"{v:.2f} [{lo:.1f}, {hi:.1f}]"
@@ -108,9 +121,13 @@ def _val(m, metric):
 
 def markdown(summary: dict, source: str = "agents.csv") -> str:
     lines = [f"Metrics from `{source}`: ours with 95% intervals (success rate: Wilson; "
-             f"scores: bootstrap), the paper's where its text gives them (— where it "
-             f"does not).  Scores are means over each agent's greedy CartPole-v0 trials; "
-             f"solved = mean >= {SOLVED:g}.", ""]
+             f"top 50% and all agents: bootstrap), the paper's where its text gives them "
+             f"(— where it does not).  Scores are means over each agent's greedy "
+             f"CartPole-v0 trials; solved = mean >= {SOLVED:g}.  Best agent: the highest "
+             f"agent mean and that agent's seed, with no interval — it is the sample "
+             f"maximum (a bootstrap interval of it always ends at the observed best), and "
+             f"`{source}` keeps no per-trial scores for an interval of that agent's own "
+             f"mean.", ""]
     rnd = summary.get(("random", 0))
     platforms = [p for p in ("cpu", "vm") if any(k[0] == p for k in summary)]
     platforms += sorted({k[0] for k in summary} - set(platforms) - {"random"})
@@ -160,10 +177,11 @@ def figure(summary: dict, path: Path, dpi: int = 100) -> None:
             ax = axes[i][j]
             if keys:
                 v = np.array([summary[k][metric][0] for k in keys])
-                lo = np.array([summary[k][metric][1] for k in keys])
-                hi = np.array([summary[k][metric][2] for k in keys])
-                ax.fill_between(xs, lo, hi, color="C0", alpha=0.25, linewidth=0,
-                                label="95% interval")
+                if INTERVALS[metric] is not None:
+                    lo = np.array([summary[k][metric][1] for k in keys])
+                    hi = np.array([summary[k][metric][2] for k in keys])
+                    ax.fill_between(xs, lo, hi, color="C0", alpha=0.25, linewidth=0,
+                                    label="95% interval")
                 ax.plot(xs, v, "o-", color="C0", ms=4, label="ours")
             pap = PAPER.get((p, metric), {})
             px = [b / 1000.0 for b, val in pap.items() if not isinstance(val, str)]
