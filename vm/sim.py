@@ -37,6 +37,29 @@ LANES_MIN_EVERY = 32         # connection probes sampled more often than this: c
                              # lanes from about @40)
 
 
+# how much slower an engine runs the paper's circuit than the one auto prefers (docs/
+# engines.md, benchmarks.speed: batched about 3,100x below lanes for one agent)
+SLOWER = {("lanes", "compiled"): "up to about 2x", ("lanes", "batched"): "100 to 3,000 times",
+          ("compiled", "batched"): "100 to 3,000 times"}
+
+
+def fallback_note(sim) -> str | None:
+    """One line for the user when ``engine="auto"`` could not build the engine it
+    prefers: which engine runs instead, why (the compiler's first error line), and the
+    expected slowdown; None when nothing fell back."""
+    if not sim.fallbacks:
+        return None
+    first, why = sim.fallbacks[0]
+    lines = [x for x in why.splitlines() if x.strip()]
+    reason = next((x.strip() for x in lines[1:] if "error" in x), lines[0] if lines else "")
+    if len(reason) > 160:
+        reason = reason[:157] + "..."
+    slower = SLOWER.get((first, sim.engine.name), "slower")
+    return (f"note: the {first} engine cannot be built here ({reason}); running on the "
+            f"{sim.engine.name} engine instead, {slower} slower (ucc run --engine "
+            f"{sim.engine.name} says this is intended)")
+
+
 def auto_engines(agents: int, trace=None, probes: bool = False,
                  plastic: bool = False, sample_every: int | None = None) -> list[str]:
     """The engines ``engine="auto"`` tries, fastest first (docs/engines.md: all agree bit
@@ -91,6 +114,9 @@ class Simulation:
             if all(q.key != p.key for q in into):
                 into.append(p)
         self.probe_limit = MAX_PROBE_BYTES
+        # (engine, why) of every engine engine="auto" could not build before the one it
+        # runs on (vm.sim.fallback_note says it to the user)
+        self.fallbacks: list[tuple[str, str]] = []
         plastic = any(c.plastic for c in net.connections)
         every = min((p.every for p in self.conn_probes), default=None)
         for name in (auto_engines(self.agents, trace, bool(self.probes), plastic, every)
@@ -99,9 +125,10 @@ class Simulation:
             try:
                 self.engine = ENGINES[name](self.state, strict=strict, trace=trace, **kw)
                 break
-            except CompilerUnavailable:
+            except CompilerUnavailable as e:
                 if engine != "auto":
                     raise
+                self.fallbacks.append((name, str(e)))
         self._records: dict[str, list[np.ndarray]] = {p.key: [] for p in self.probes}
         # connection probes: per key, the (steps, values) chunks of each run() call
         self._samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {

@@ -126,8 +126,13 @@ def run(net, steps, updates, seed, agents, engine, probes, probe_memory, trace, 
     except KeyError as e:
         raise _user(f"--probe: {e.args[0]}") from None
     except RuntimeError as e:                  # vm.engines.compiled.CompilerUnavailable
-        raise _user(f"--engine {engine}: {e}") from None
+        raise _user(f"--engine {engine}: {e} (the batched engine needs no compiler: "
+                    f"--engine batched)") from None
     engine = sim.engine.name
+    from vm.sim import fallback_note
+    note = fallback_note(sim)
+    if note:
+        click.echo(note, err=True)
     if policy is not None:
         from vm.policy import load_policy
         load_policy(sim, network, policy)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -51,11 +52,19 @@ def cache_dir() -> Path:
     return Path(cache_root())
 
 
-def compiler() -> str:
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if not cc or not shutil.which(cc):
-        raise CompilerUnavailable("the compiled engine needs a C compiler (cc/gcc) on PATH; "
-                                  "use --engine batched")
+def compiler() -> list[str]:
+    """The C compiler command: ``$CC`` split as a shell would (``CC="ccache gcc"``), else
+    ``cc`` or ``gcc`` on PATH."""
+    env = os.environ.get("CC")
+    try:
+        cc = shlex.split(env) if env else []
+    except ValueError as e:                     # an unbalanced quote
+        raise CompilerUnavailable(f"$CC={env!r} is not a command: {e}") from None
+    if not cc:
+        found = shutil.which("cc") or shutil.which("gcc")
+        cc = [found] if found else []
+    if not cc or not shutil.which(cc[0]):
+        raise CompilerUnavailable("no C compiler found (set $CC, or put cc or gcc on PATH)")
     return cc
 
 
@@ -80,13 +89,22 @@ def _load(so: Path) -> ctypes.CDLL:
         raise CompilerUnavailable(f"the compiled network does not load: {e}") from None
 
 
+def _compile(cc: list[str], flags: list[str], out: Path, src: Path):
+    try:
+        return subprocess.run([*cc, *flags, "-o", str(out), str(src)], capture_output=True,
+                              text=True)
+    except OSError as e:                        # not executable, ...
+        raise CompilerUnavailable(f"{' '.join(cc)}: cannot run the C compiler: "
+                                  f"{e.strerror}") from None
+
+
 def build(source: str, flags: list[str] | None = None) -> tuple[ctypes.CDLL, float]:
     """Compile (or fetch from the cache) and load; returns (library, seconds spent)."""
     import time
     cc = compiler()
     flags = FLAGS if flags is None else flags
-    key = hashlib.sha256((source + "\0" + " ".join(flags) + "\0" + cc + "\0" + _cpu_id()
-                          ).encode()).hexdigest()
+    key = hashlib.sha256((source + "\0" + " ".join(flags) + "\0" + " ".join(cc) + "\0" +
+                          _cpu_id()).encode()).hexdigest()
     if key in _LIBS:
         return _LIBS[key], 0.0
     d = cache_dir()
@@ -98,10 +116,14 @@ def build(source: str, flags: list[str] | None = None) -> tuple[ctypes.CDLL, flo
             src = Path(tmp) / "net.c"
             src.write_text(source)
             tmp_so = Path(tmp) / "net.so"
-            r = subprocess.run([cc, *flags, "-o", str(tmp_so), str(src)],
-                               capture_output=True, text=True)
+            r = _compile(cc, flags, tmp_so, src)
+            if r.returncode != 0 and "-fopenmp" in flags:
+                # a compiler without OpenMP (Apple clang): the code runs its agents one
+                # thread at a time without it (#ifdef _OPENMP)
+                r = _compile(cc, [f for f in flags if f != "-fopenmp"], tmp_so, src)
             if r.returncode != 0:
-                raise CompilerUnavailable(f"C compilation failed ({cc}):\n{r.stderr[-2000:]}")
+                raise CompilerUnavailable(f"C compilation failed ({' '.join(cc)}):\n"
+                                          f"{r.stderr[-2000:]}")
             _load(tmp_so)              # a library that does not load is never cached
             os.replace(tmp_so, so)
     try:
