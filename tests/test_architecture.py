@@ -28,7 +28,7 @@ COMPILER = ("ucc.syntax", "ucc.lower", "ucc.isa", "ucc.check", "ucc.lint", "ucc.
             "ucc.policyfile", "ucc.library")
 VM = ("vm",)
 APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment", "ucc.mapping")
-COMMANDS = ("ucc.cli", "ucc.boot")
+COMMANDS = ("ucc.cli", "ucc.boot", "ucc.__main__")
 
 
 def modules(root: Path = ROOT) -> dict[str, Path]:
