@@ -80,6 +80,32 @@ def test_render_errors(tmp_path):
     assert r.exit_code == 1 and "Traceback" not in r.output
 
 
+def test_without_the_plot_extra_the_commands_name_it(tmp_path, monkeypatch):
+    """matplotlib and pillow are the ``plot`` extra: without them (simulated: their import
+    fails) ucc report's figures and ucc render stop with an error naming
+    ``pip install 'ucc[plot]'``; ``ucc report --no-figures`` still writes the table."""
+    import sys
+    shutil.copy(DATA / "agents.csv", tmp_path / "agents.csv")
+    p = _policy(tmp_path)
+    for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")
+                 or m == "PIL" or m.startswith("PIL.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)     # import matplotlib fails
+    monkeypatch.setitem(sys.modules, "PIL", None)
+    r = invoke("report", str(tmp_path))
+    assert r.exit_code == 1 and "Traceback" not in r.output
+    assert "error[E0911]: ucc report's figures needs matplotlib" in r.stderr
+    assert "pip install 'ucc[plot]'" in r.stderr and "--no-figures" in r.stderr
+    assert not (tmp_path / "report.md").exists()
+    r = invoke("report", str(tmp_path), "--no-figures")
+    assert r.exit_code == 0 and (tmp_path / "report.md").exists(), r.output
+    r = invoke("render", str(p), "-o", str(tmp_path / "x.gif"))
+    assert r.exit_code == 1 and "Traceback" not in r.output
+    assert "ucc render needs pillow, which is not installed: pip install 'ucc[plot]'" \
+        in r.stderr
+    assert not (tmp_path / "x.gif").exists()
+
+
 def _best_cells(text):
     """The best-agent cell of every table row of a report."""
     head = "| updates | agents | success % | paper | best agent |"

@@ -15,6 +15,19 @@ from ..experiment.runner import ExperimentError, Params
 from . import CONTEXT, fail, guarded
 from .eval import ENVS, load_policy
 
+PLOT = "pip install 'ucc[plot]'"
+
+
+def needs_plot(module: str, what: str, *notes: str) -> None:
+    """E0911 naming the ``plot`` extra when ``module`` (matplotlib, PIL) is missing."""
+    import importlib
+    try:
+        importlib.import_module(module)
+    except ImportError:
+        package = {"PIL": "pillow"}.get(module, module)
+        raise fail("E0911", f"{what} needs {package}, which is not installed: {PLOT}",
+                   *notes) from None
+
 
 @click.command("experiment", context_settings=CONTEXT)
 @click.option("--agents", type=int, default=100, show_default=True,
@@ -135,6 +148,9 @@ def report_cmd(folder, md_path, fig_path, no_figures):
     table (stdout and FOLDER/report.md) beside the paper's numbers, and Fig. 5-like
     PNG panels with 95% intervals."""
     from ..experiment.report import report
+    if not no_figures:
+        needs_plot("matplotlib", "ucc report's figures",
+                   "--no-figures writes only the table, without matplotlib")
     try:
         text = report(Path(folder), Path(md_path) if md_path else None,
                       Path(fig_path) if fig_path else None, figures=not no_figures)
@@ -167,10 +183,7 @@ def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, 
         raise fail("E0911", f"-o {out_path}: the output must be a .gif file")
     if not out.parent.exists() and str(out.parent):
         raise fail("E0911", f"-o {out_path}: no such folder '{out.parent}'")
-    try:
-        import PIL  # noqa: F401
-    except ImportError:
-        raise fail("E0911", "ucc render needs pillow: pip install pillow") from None
+    needs_plot("PIL", "ucc render")
     frames, score = episode_frames(policy, env_id, seed, random_fraction, max_steps)
     save_gif(frames, out, fps=fps, scale=scale,
              label=f"{env_id}  random {random_fraction:g}  " if random_fraction else
