@@ -6,9 +6,14 @@ and VM read limits from a :class:`Profile` only.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
+import sys
 from dataclasses import dataclass
 from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:                                   # Python 3.10: tomllib's own source, as tomli
+    import tomli as tomllib
 
 PROFILE_DIR = Path(__file__).parent / "profiles"
 
