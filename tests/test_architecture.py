@@ -27,7 +27,8 @@ COMPILER = ("ucc.syntax", "ucc.lower", "ucc.isa", "ucc.check", "ucc.lint", "ucc.
             "ucc.atomic", "ucc.cache", "ucc.paths", "ucc.docgen", "ucc.starter", "ucc.codes",
             "ucc.policyfile", "ucc.library")
 VM = ("vm",)
-APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment", "ucc.mapping")
+APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment", "ucc.mapping",
+        "ucc.discretization")
 COMMANDS = ("ucc.cli", "ucc.boot")
 
 

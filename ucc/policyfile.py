@@ -6,11 +6,15 @@ A policy is JSON::
      "features": ["theta", "theta_dot"],
      "edges": [[5 floats, rad], [11 floats, rad/s]],
      "q": [[72 numbers for action 0 = push left], [72 for action 1 = push right]],
+     "discretization": "paper" | "tuned",
      ...metadata (platform, seed, updates, early_stop, switches, ...)}
 
-with ``bin = numpy.digitize(value, edges)`` per feature and the state index row-major
-over the features (``bin_theta * 12 + bin_theta_dot``).  Greedy play breaks ties at
-random.
+``discretization`` names how a value's bin is computed (ucc.discretization): ``tuned``
+is ``bin = numpy.digitize(value, edges)`` per feature over the file's edges; ``paper``
+is the paper's source's round() bucketing, whose digitize-equivalent edges the file
+records.  A file without the key (written before discretizations were named) is
+``tuned``.  The state index is row-major over the features
+(``bin_theta * 12 + bin_theta_dot``).  Greedy play breaks ties at random.
 """
 from __future__ import annotations
 
@@ -27,6 +31,7 @@ FEATURES = ("theta", "theta_dot")
 N_EDGES = (5, 11)
 N_STATES = (N_EDGES[0] + 1) * (N_EDGES[1] + 1)   # 72
 N_ACTIONS = 2
+OLD_DISCRETIZATION = "tuned"        # files without the key
 
 
 class PolicyError(ValueError):
@@ -39,11 +44,13 @@ class Policy:
     q: list[list[float]]
     meta: dict[str, Any] = field(default_factory=dict)
     features: tuple[str, ...] = FEATURES
+    discretization: str = OLD_DISCRETIZATION
 
     def to_json(self) -> dict[str, Any]:
         d: dict[str, Any] = {"format": FORMAT, "features": list(self.features),
                              "edges": [list(map(float, e)) for e in self.edges],
-                             "q": [[_num(v) for v in row] for row in self.q]}
+                             "q": [[_num(v) for v in row] for row in self.q],
+                             "discretization": self.discretization}
         for k, v in self.meta.items():
             if k in d:
                 raise PolicyError(f"metadata key {k!r} collides with a ucc-policy/1 field")
@@ -92,9 +99,14 @@ def validate(d: Any, where: str = "policy") -> Policy:
         for s, v in enumerate(row):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise PolicyError(f"{where}: q[{a}][{s}]: expected a finite number, got {v!r}")
-    meta = {k: v for k, v in d.items() if k not in ("format", "features", "edges", "q")}
+    disc = d.get("discretization", OLD_DISCRETIZATION)
+    if not isinstance(disc, str) or not disc.isidentifier():
+        raise PolicyError(f"{where}: 'discretization' must be a name (paper, tuned), "
+                          f"got {disc!r}")
+    meta = {k: v for k, v in d.items()
+            if k not in ("format", "features", "edges", "q", "discretization")}
     return Policy(edges=[[float(v) for v in e] for e in edges],
-                  q=[list(row) for row in q], meta=meta)
+                  q=[list(row) for row in q], meta=meta, discretization=disc)
 
 
 def read(path: str | os.PathLike) -> Policy:

@@ -8,10 +8,13 @@ A network names its Q-table with a ``policy`` section (docs/network.md)::
       inputs: Ip                    # the one-hot input layer whose parameters hold ...
       edges: [th_lo, om_lo]         # ... the lower bin bounds of each feature
       scale: 4096                   # fixed point: 4096 = 1.0 (SI units: rad, rad/s)
+      discretization: paper         # the name the policy files carry (default tuned)
       rate: Rc                      # optional: the rate calculator (score, turns)
 
 The bin edges of the ``ucc-policy/1`` file are the distinct lower bounds (without the
-open first bin's) divided by ``scale``.  The host reads the VM after a run; it does not
+open first bin's) divided by ``scale``: the edges of ``numpy.digitize`` on the VM's own
+fixed-point values; ``discretization`` names the float bucketing they realise
+(ucc.discretization: ``paper`` or ``tuned``).  The host reads the VM after a run; it does not
 act between steps.
 """
 from __future__ import annotations
@@ -21,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ucc.policyfile import FEATURES, Policy, PolicyError, read, write
+from ucc.policyfile import OLD_DISCRETIZATION, FEATURES, Policy, PolicyError, read, write
 from ucc.diag import error
 
 from . import initexpr
@@ -88,8 +91,13 @@ def export_policies(sim, net, meta: dict) -> list[Policy]:
             m["early_stop"] = score >= stop
             m["turns"] = turns
             m["updates"] = turns - 1 if m["early_stop"] else turns
-        out.append(Policy(edges=edges, q=W[a].astype(int).tolist(), meta=m))
+        out.append(Policy(edges=edges, q=W[a].astype(int).tolist(), meta=m,
+                          discretization=_discretization(pol)))
     return out
+
+
+def _discretization(pol: dict) -> str:
+    return str(pol.get("discretization", OLD_DISCRETIZATION))
 
 
 def _rate_reg(sim, pop: str, reg: str, agent: int) -> int:
@@ -150,10 +158,19 @@ def load_policy(sim, net, path: str) -> Policy:
         policy = read(path)
     except PolicyError as e:
         raise error("E1142", str(e)) from None
+    if policy.discretization != _discretization(pol):
+        raise error("E1142", f"{path}: the policy's discretization is "
+                             f"'{policy.discretization}', the network's "
+                             f"'{_discretization(pol)}'", None,
+                    "use the network of the policy's discretization (programs/qlearn-infer.yaml "
+                    "is paper, programs/qlearn-tuned-infer.yaml tuned), or `ucc eval`")
     want = _edges(net, pol)
+    # a float policy's edges are within one fixed-point step of the VM's thresholds
+    # (paper: the thresholds are the least integers on the upper side of the float edges; tuned: the
+    # float edges rounded to the nearest step)
+    step = 1.0 / float(pol.get("scale", 4096))
     for k, (a, b) in enumerate(zip(policy.edges, want)):
-        if len(a) != len(b) or any(abs(x - y) > 0.5 / float(pol.get("scale", 4096))
-                                   for x, y in zip(a, b)):
+        if len(a) != len(b) or any(abs(x - y) > step for x, y in zip(a, b)):
             raise error("E1142", f"{path}: the {FEATURES[k]} edges {a} are not the "
                                  f"network's {b}", None,
                         "the VM network discretises with its input layer's parameters; "

@@ -9,10 +9,16 @@ def test_networks_are_current(tmp_path):
     spec = importlib.util.spec_from_file_location("make_qlearn", PROGRAMS / "make_qlearn.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    mod.main(tmp_path / "qlearn.yaml")
-    mod.main(tmp_path / "qlearn-exact.yaml", exact=True)
-    mod.main(tmp_path / "qlearn-fresh.yaml", fresh=True)
-    mod.infer(tmp_path / "qlearn-infer.yaml")
-    for name in ("qlearn.yaml", "qlearn-exact.yaml", "qlearn-fresh.yaml", "qlearn-infer.yaml"):
+    names = []
+    for disc in ("paper", "tuned"):
+        for variant, kw in mod.VARIANTS.items():
+            names.append(mod.filename(disc, variant))
+            mod.main(tmp_path / names[-1], discretization=disc, **kw)
+        names.append(mod.filename(disc, "-infer"))
+        mod.infer(tmp_path / names[-1], discretization=disc)
+    assert names[:4] == ["qlearn.yaml", "qlearn-exact.yaml", "qlearn-fresh.yaml",
+                         "qlearn-infer.yaml"]
+    assert sorted(names) == sorted(p.name for p in PROGRAMS.glob("qlearn*.yaml"))
+    for name in names:
         assert (tmp_path / name).read_text() == (PROGRAMS / name).read_text(), \
             f"programs/{name} is stale: run python programs/make_qlearn.py"

@@ -2,28 +2,50 @@
 import json
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
+from ucc.baseline.qlearn import Config, train
 from ucc.cli import main
+from ucc.policyfile import write
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 TRAIN, INFER = str(PROGRAMS / "qlearn.yaml"), str(PROGRAMS / "qlearn-infer.yaml")
+NETS = {"paper": (TRAIN, INFER, [-1372, -686, 1, 687, 1373]),
+        "tuned": (str(PROGRAMS / "qlearn-tuned.yaml"), str(PROGRAMS / "qlearn-tuned-infer.yaml"),
+                  [-572, -286, 0, 286, 572])}
 
 
 def run(*args):
     return CliRunner().invoke(main, ["run", *args])
 
 
-def test_train_save_then_play_in_the_vm(tmp_path):
+@pytest.mark.parametrize("disc", NETS)
+def test_train_save_then_play_in_the_vm(tmp_path, disc):
+    train_net, infer_net, theta_t = NETS[disc]
     p = tmp_path / "p.json"
-    r = run(TRAIN, "--updates", "60", "--save-policy", str(p))
+    r = run(train_net, "--updates", "60", "--save-policy", str(p))
     assert r.exit_code == 0, r.output
     pol = json.loads(p.read_text())
     assert pol["format"] == "ucc-policy/1" and len(pol["q"][0]) == 72
-    assert pol["edges"][0] == [-572 / 4096, -286 / 4096, 0.0, 286 / 4096, 572 / 4096]
-    r = run(INFER, "--policy", str(p), "--steps", "400")
+    assert pol["edges"][0] == [t / 4096 for t in theta_t]
+    assert pol["discretization"] == disc
+    r = run(infer_net, "--policy", str(p), "--steps", "400")
     assert r.exit_code == 0, r.output
     assert "episodes, mean score" in r.output
+
+
+@pytest.mark.parametrize("disc", NETS)
+def test_cpu_policies_play_in_the_vm_of_their_discretization(tmp_path, disc):
+    p = tmp_path / "cpu.json"
+    pol = train(Config(updates=200, int_round="nearest", clamp=True,
+                       discretization=disc), 0).policy()
+    write(p, pol)
+    r = run(NETS[disc][1], "--policy", str(p), "--steps", "40")
+    assert r.exit_code == 0, r.output
+    other = NETS["tuned" if disc == "paper" else "paper"][1]
+    r = run(other, "--policy", str(p), "--steps", "4")
+    assert r.exit_code == 1 and "discretization" in r.output, r.output
 
 
 def test_bad_policies_are_diagnosed(tmp_path):

@@ -17,6 +17,7 @@ import numpy as np
 
 from .evaluate import evaluate
 from ..policyfile import PolicyError, read, write, write_json_atomic
+from ..discretization import NAMES
 from .qlearn import Config, theta_dot_edges, train
 
 CONFIGS = {
@@ -42,9 +43,15 @@ def _add_switches(ap):
     ap.add_argument("--lcg", action="store_true")
 
 
+def _add_discretization(ap):
+    ap.add_argument("--discretization", choices=list(NAMES), default="tuned",
+                    help="the state bucketing (ucc.discretization; default tuned)")
+
+
 def _cfg(args) -> Config:
     return Config(updates=args.updates, div8=args.div8, clamp=args.clamp,
-                  int_round=args.int_round, fixed_cartpole=args.fixed_cartpole, lcg=args.lcg)
+                  int_round=args.int_round, fixed_cartpole=args.fixed_cartpole, lcg=args.lcg,
+                  discretization=args.discretization)
 
 
 def run_config(cfg: Config, agents: int, seed0: int = 0, trials: int = 100):
@@ -72,6 +79,7 @@ def main(argv=None) -> int:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--updates", type=int, default=50_000)
     _add_switches(t)
+    _add_discretization(t)
     t.add_argument("-o", "--output", required=True)
     e = sub.add_parser("evaluate", help="play a policy greedily in CartPole-v0")
     e.add_argument("policy")
@@ -87,6 +95,7 @@ def main(argv=None) -> int:
     s.add_argument("--theta-dot-L", type=float, default=None,
                    help="angular-velocity edges linspace(-L, L, 11), rad/s (default 0.5)")
     s.add_argument("-o", "--output")
+    _add_discretization(s)
     args = ap.parse_args(argv)
 
     if args.cmd == "train":
@@ -109,7 +118,8 @@ def main(argv=None) -> int:
     for budget in args.updates:
         for name in args.configs:
             t0 = time.perf_counter()
-            cfg = Config(updates=budget, **CONFIGS[name])
+            cfg = Config(updates=budget, discretization=args.discretization,
+                         **CONFIGS[name])
             if args.theta_edges:
                 cfg.theta_edges = list(args.theta_edges)
             if args.theta_dot_L:

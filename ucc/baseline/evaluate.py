@@ -3,6 +3,7 @@
 Each trial is one episode of ``gymnasium.make("CartPole-v0")`` (so the TimeLimit of
 200 steps is gymnasium's own); the score is the number of steps survived.  The
 environment is seeded once with ``seed`` and its resets then continue the stream;
+states are binned by the policy's discretization (``ucc.discretization.of_policy``);
 ties between the two Q-values are broken by a numpy generator seeded from ``seed``.
 An agent *solves* CartPole-v0 when its mean over 100 trials is >= 195 (the paper's
 criterion).
@@ -10,12 +11,12 @@ criterion).
 from __future__ import annotations
 
 import warnings
-from bisect import bisect_right
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..policyfile import Policy
+from .. import discretization
+from ..policyfile import Policy, PolicyError
 
 SOLVED_MEAN = 195.0
 
@@ -46,8 +47,10 @@ def make_env(env_id: str = "CartPole-v0"):
 
 def evaluate(policy: Policy, trials: int = 100, seed: int = 0,
              env_id: str = "CartPole-v0") -> Evaluation:
-    e_th, e_thd = list(policy.edges[0]), list(policy.edges[1])
-    n2 = len(e_thd) + 1
+    try:
+        state = discretization.of_policy(policy).state
+    except ValueError as e:
+        raise PolicyError(f"policy: {e}") from None
     q0, q1 = [float(v) for v in policy.q[0]], [float(v) for v in policy.q[1]]
     env = make_env(env_id)
     rng = np.random.default_rng([seed, 0x7E57])
@@ -58,7 +61,7 @@ def evaluate(policy: Policy, trials: int = 100, seed: int = 0,
             obs, _ = env.reset()
         n = 0
         while True:
-            s = bisect_right(e_th, float(obs[2])) * n2 + bisect_right(e_thd, float(obs[3]))
+            s = state(float(obs[2]), float(obs[3]))
             a, b = q0[s], q1[s]
             act = (0 if a > b else 1) if a != b else int(rng.integers(2))
             obs, _, term, trunc, _ = env.step(act)

@@ -39,25 +39,28 @@ import numpy as np
 
 from ucc.fixedpoint.lcg import LCG, M as LCG_M, seeds_from
 
+from .. import discretization as D
 from ..policyfile import Policy
 
 # ---------------------------------------------------------------- discretisation
-# 6 pole-angle bins x 12 angular-velocity bins; edges are numpy.digitize edges.
+# 6 pole-angle bins x 12 angular-velocity bins, named in ucc.discretization:
+# ``tuned`` (the default here: numpy.digitize over the edges below, which a sweep may
+# change) and ``paper`` (the paper's source's round() bucketing, fixed edges).
 #
-# theta: six equal bins over the admissible range |theta| <= 0.2095 rad (the failure
-#   threshold); the 5 interior edges are linspace(-0.2095, 0.2095, 7)[1:-1] =
+# tuned theta: six equal bins over the admissible range |theta| <= 0.2095 rad (the
+#   failure threshold); the 5 interior edges are linspace(-0.2095, 0.2095, 7)[1:-1] =
 #   +-0.1397, +-0.0698, 0.  Every bin is reachable and the bin boundary at 0 separates
 #   "leaning left" from "leaning right", which is what the policy must know first.
-# theta_dot: twelve bins, 11 edges linspace(-L, L, 11): ten equal inner bins over
+# tuned theta_dot: twelve bins, 11 edges linspace(-L, L, 11): ten equal inner bins over
 #   [-L, L] and two open outer bins.  L was chosen from a small sweep (see
 #   docs/baseline.md, "Choice of the bin edges") on seeds disjoint from the measurement.
-THETA_LIMIT = 0.2095
-DEFAULT_THETA_EDGES = [round(v, 6) for v in np.linspace(-THETA_LIMIT, THETA_LIMIT, 7)[1:-1]]
+THETA_LIMIT = D.THETA_LIMIT
+DEFAULT_THETA_EDGES = list(D.TUNED.theta.edges)
 DEFAULT_THETA_DOT_L = 0.5
 
 
 def theta_dot_edges(L: float) -> list[float]:
-    return [round(float(v), 6) for v in np.linspace(-L, L, 11)]
+    return list(D.tuned_theta_dot_edges(L))
 
 
 DEFAULT_THETA_DOT_EDGES = theta_dot_edges(DEFAULT_THETA_DOT_L)
@@ -92,6 +95,23 @@ class Config:
     int_round: str | None = None          # None | "nearest" | "floor"
     fixed_cartpole: bool = False
     lcg: bool = False
+    discretization: str = "tuned"           # ucc.discretization: tuned | paper
+
+    def __post_init__(self):
+        d = D.get(self.discretization)
+        if d.theta.kind != "digitize" and (self.theta_edges == DEFAULT_THETA_EDGES
+                                           and self.theta_dot_edges == DEFAULT_THETA_DOT_EDGES):
+            self.theta_edges, self.theta_dot_edges = d.edges     # its fixed edges
+
+    def bins(self) -> D.Discretization:
+        """The discretization trained with: tuned over these edges, or paper."""
+        d = D.get(self.discretization)
+        if d.theta.kind == "digitize":
+            return d.with_edges(self.theta_edges, self.theta_dot_edges)
+        if [list(self.theta_edges), list(self.theta_dot_edges)] != d.edges:
+            raise ValueError(f"the {d.name!r} discretization has fixed edges; set edges "
+                             f"only with 'tuned'")
+        return d
 
     def switches(self) -> dict:
         return {"div8": self.div8, "clamp": self.clamp, "int_round": self.int_round,
@@ -119,7 +139,7 @@ class Result:
     def policy(self) -> Policy:
         c = self.config
         return Policy(edges=[list(c.theta_edges), list(c.theta_dot_edges)],
-                      q=[list(r) for r in self.q],
+                      q=[list(r) for r in self.q], discretization=c.discretization,
                       meta={"platform": "cpu-float64" if not (c.int_round or c.clamp
                                                               or c.fixed_cartpole or c.lcg)
                       else "cpu-emulated-chip-constraints",
@@ -190,8 +210,9 @@ def train(cfg: Config, seed: int) -> Result:
     rng = np.random.default_rng(rng_seed)
     env = (_FixedEnv if cfg.fixed_cartpole else _FloatEnv)(env_seed, reset_lcg)
 
-    e_th, e_thd = list(cfg.theta_edges), list(cfg.theta_dot_edges)
-    n_states = (len(e_th) + 1) * (len(e_thd) + 1)
+    bins = cfg.bins()
+    state = bins.state
+    n_states = bins.theta.n * bins.theta_dot.n
     integer = cfg.int_round is not None
     if integer and cfg.int_round not in ("nearest", "floor"):
         raise ValueError(f"int_round must be None, 'nearest' or 'floor', not {cfg.int_round!r}")
@@ -226,7 +247,7 @@ def train(cfg: Config, seed: int) -> Result:
         return 0 if q0_ > q1_ else 1
 
     th, thd = env.reset()
-    s = state_index(th, thd, e_th, e_thd)
+    s = state(th, thd)
     score = 0
     a = choose(s, rates[0])
     episodes, best = 1, 0
@@ -241,7 +262,7 @@ def train(cfg: Config, seed: int) -> Result:
             r = R
             score += 1
         k = score if score < len(rates) else len(rates) - 1
-        s2 = state_index(th, thd, e_th, e_thd)
+        s2 = state(th, thd)
         eps = rates[0] if term else rates[k]
         a2 = choose(s2, eps)                      # T2: action from Q(s_{t+1}) before T8
         q_sa = Q[a][s]

@@ -50,7 +50,13 @@ def load_policy(path: str):
         raise UserError([Diagnostic("error", "E0920",
                                     f"{path}: JSON nested too deeply")]) from None
     try:
-        return validate(d, path)
+        policy = validate(d, path)
+        from ..discretization import of_policy
+        try:
+            of_policy(policy)                       # a known name; paper: its edges
+        except ValueError as e:
+            raise PolicyError(f"{path}: {e}") from None
+        return policy
     except PolicyError as e:
         raise UserError([Diagnostic("error", "E0920", str(e), None,
                                     ["a ucc-policy/1 file: {\"format\": \"ucc-policy/1\", "
@@ -108,7 +114,8 @@ def eval_cmd(policies, trials, seed, env_id, diag_format):
     for f, pol in loaded:
         ev = evaluate(pol, trials=trials, seed=seed, env_id=env_id)
         r = {"file": f, "trials": trials, "mean": ev.mean, "min": int(min(ev.scores)),
-             "max": int(max(ev.scores)), "solved": ev.mean >= threshold}
+             "max": int(max(ev.scores)), "solved": ev.mean >= threshold,
+             "discretization": pol.discretization}
         results.append(r)
         if text:
             click.echo(f"{f:<{width}}  mean {r['mean']:7.2f}  min {r['min']:4d}  "

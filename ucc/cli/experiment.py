@@ -32,8 +32,13 @@ from .eval import ENVS, load_policy
 @click.option("--seed", type=int, default=0, show_default=True, help="First seed S.")
 @click.option("--trials", type=int, default=100, show_default=True,
               help="Greedy evaluation episodes per agent in CartPole-v0.")
-@click.option("--network", default="programs/qlearn.yaml", show_default=True,
-              help="The VM's Q-learning network.")
+@click.option("--discretization", type=click.Choice(["paper", "tuned"]), default="paper",
+              show_default=True,
+              help="The state bucketing of both platforms (docs/baseline.md): the paper's "
+                   "source's round() bins, or the edges tuned on the float baseline.")
+@click.option("--network", default=None,
+              help="The VM's Q-learning network (default: the discretization's, "
+                   "programs/qlearn.yaml or programs/qlearn-tuned.yaml).")
 @click.option("--chunk", type=int, default=20, show_default=True,
               help="VM agents per task (one compiled Simulation).")
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local",
@@ -43,8 +48,8 @@ from .eval import ENVS, load_policy
 @click.option("--progress/--no-progress", default=None,
               help="A progress bar on stderr (default: when stderr is a terminal).")
 @guarded
-def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, network,
-                   chunk, executor, scheduler, progress):
+def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
+                   discretization, network, chunk, executor, scheduler, progress):
     """Train fresh agents for each budget on each platform, judge each in CartPole-v0,
     and append one row per agent to OUT/agents.csv (resumable: run the same command
     again after an interruption).  Summarise with `ucc report OUT`."""
@@ -63,10 +68,14 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
             raise ExperimentError("--executor dask needs --scheduler ADDRESS")
         if executor == "local" and scheduler:
             raise ExperimentError("--scheduler is for --executor dask")
+        discretization = runner.parse_discretization(discretization)
+        network = network or runner.NETWORKS[discretization]
         params = Params(agents=agents, budgets=runner.parse_budgets(budgets),
                         platforms=runner.parse_platforms(platforms), seed=seed,
-                        trials=trials, network=network)
+                        trials=trials, network=network, discretization=discretization)
         runner.resolve_network(network)
+        if "vm" in params.platforms:
+            runner.check_network(network, discretization)
         if "vm" in params.platforms:
             from vm.engines.compiled import compiler
             compiler()                                  # a C compiler, before any work
@@ -89,7 +98,8 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials, n
     tasks = runner.plan(params, done, out, vm_chunk=chunk, threads=threads)
     todo = sum(len(t.seeds) for t in tasks)
     click.echo(f"{out}: {total} agents ({', '.join(params.platforms)} x "
-               f"{len(params.budgets)} budgets x {params.agents}, and the random policy), "
+               f"{len(params.budgets)} budgets x {params.agents}, and the random policy; "
+               f"discretization {params.discretization}), "
                f"{total - todo} done, "
                f"{todo} to do in {len(tasks)} tasks on "
                + (f"{n_workers} worker{'s' if n_workers > 1 else ''}" if executor == "local"

@@ -11,7 +11,6 @@ between the two Q-values are broken at random, as in ``ucc eval``.
 from __future__ import annotations
 
 import warnings
-from bisect import bisect_right
 from pathlib import Path
 
 import numpy as np
@@ -42,15 +41,15 @@ def episode_frames(policy, env_id: str = "CartPole-v0", seed: int = 0,
         warnings.simplefilter("ignore")
         env = gym.make(env_id, render_mode="rgb_array")
     try:
-        e_th, e_thd = list(policy.edges[0]), list(policy.edges[1])
-        n2 = len(e_thd) + 1
+        from ucc.discretization import of_policy
+        state = of_policy(policy).state
         q = [[float(v) for v in row] for row in policy.q]
         rng = np.random.default_rng([seed, 0x7E57])
         obs, _ = env.reset(seed=seed)
         frames = [_frame(env)]
         score = 0
         while max_steps is None or score < max_steps:
-            s = bisect_right(e_th, float(obs[2])) * n2 + bisect_right(e_thd, float(obs[3]))
+            s = state(float(obs[2]), float(obs[3]))
             a, b = q[0][s], q[1][s]
             act = (0 if a > b else 1) if a != b else int(rng.integers(2))
             if random_fraction and rng.random() < random_fraction:

@@ -106,11 +106,14 @@ def _val(m, metric):
     return f"{v:.2f} [{lo:.1f}, {hi:.1f}]"
 
 
-def markdown(summary: dict, source: str = "agents.csv") -> str:
+def markdown(summary: dict, source: str = "agents.csv",
+             discretization: str | None = None) -> str:
     lines = [f"Metrics from `{source}`: ours with 95% intervals (success rate: Wilson; "
              f"scores: bootstrap), the paper's where its text gives them (— where it "
              f"does not).  Scores are means over each agent's greedy CartPole-v0 trials; "
              f"solved = mean >= {SOLVED:g}.", ""]
+    if discretization:
+        lines += [f"Discretization: `{discretization}` ({_disc_summary(discretization)}).", ""]
     rnd = summary.get(("random", 0))
     platforms = [p for p in ("cpu", "vm") if any(k[0] == p for k in summary)]
     platforms += sorted({k[0] for k in summary} - set(platforms) - {"random"})
@@ -142,7 +145,25 @@ def markdown(summary: dict, source: str = "agents.csv") -> str:
     return "\n".join(lines)
 
 
-def figure(summary: dict, path: Path, dpi: int = 100) -> None:
+def _disc_summary(name: str) -> str:
+    from ucc.discretization import DISCRETIZATIONS
+    d = DISCRETIZATIONS.get(name)
+    return d.summary if d else "not a known discretization"
+
+
+def experiment_discretization(folder: Path) -> str | None:
+    """The discretization experiment.json names; ``tuned`` for one written before
+    discretizations were named; None without an experiment.json."""
+    import json
+    p = folder / "experiment.json"
+    try:
+        return str(json.loads(p.read_text(encoding="utf-8")).get("discretization", "tuned"))
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def figure(summary: dict, path: Path, dpi: int = 100,
+           discretization: str | None = None) -> None:
     """Fig. 5: rows success rate / best agent / top 50% / all agents; columns CPU, VM."""
     import matplotlib
     matplotlib.use("Agg")
@@ -188,7 +209,9 @@ def figure(summary: dict, path: Path, dpi: int = 100) -> None:
                 ax.set_ylabel("% solved" if metric == "success" else "mean score")
             if i == 0 and j == 0:
                 ax.legend(fontsize=8, loc="upper left")
-    fig.suptitle("Agent performance on CartPole-v0 (cf. the paper's Fig. 5)", fontsize=12)
+    fig.suptitle("Agent performance on CartPole-v0 (cf. the paper's Fig. 5)"
+                 + (f"; discretization {discretization}" if discretization else ""),
+                 fontsize=12)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(".tmp-" + path.name)
@@ -207,8 +230,9 @@ def report(folder: Path, md_path: Path | None = None, fig_path: Path | None = No
     if not rows:
         raise ExperimentError(f"{csv_path}: no finished agents yet")
     summary = summarise(rows)
-    text = markdown(summary)
+    disc = experiment_discretization(folder)
+    text = markdown(summary, discretization=disc)
     (md_path or folder / "report.md").write_text(text + "\n", encoding="utf-8")
     if figures:
-        figure(summary, fig_path or folder / "figures" / "fig5.png")
+        figure(summary, fig_path or folder / "figures" / "fig5.png", discretization=disc)
     return text

@@ -19,6 +19,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 PLATFORMS = ("vm", "cpu")
+# the VM network of each discretization (ucc.discretization; programs/make_qlearn.py)
+NETWORKS = {"paper": "programs/qlearn.yaml", "tuned": "programs/qlearn-tuned.yaml"}
 EVAL_SEED_BASE = 1_000_000
 FORMAT = "ucc-experiment/1"
 COLUMNS = ["platform", "budget", "seed", "updates", "early_stop", "mean_score", "solved",
@@ -68,6 +70,33 @@ def parse_budgets(text: str) -> list[int]:
     return out
 
 
+def parse_discretization(name: str) -> str:
+    from ucc.discretization import NAMES
+    if name not in NAMES:
+        raise ExperimentError(f"--discretization {name}: unknown; choose from "
+                              f"{', '.join(NAMES)}")
+    return name
+
+
+def network_discretization(path: str) -> str:
+    """The discretization a network's ``policy`` section names (tuned when none)."""
+    import yaml
+    try:
+        top = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as e:
+        raise ExperimentError(f"--network {path}: unreadable ({e})") from None
+    pol = top.get("policy") if isinstance(top, dict) else None
+    return str((pol or {}).get("discretization", "tuned"))
+
+
+def check_network(network: str, discretization: str) -> None:
+    have = network_discretization(resolve_network(network))
+    if have != discretization:
+        raise ExperimentError(f"--network {network} discretizes '{have}', the experiment "
+                              f"'{discretization}'; use {NETWORKS.get(discretization, '?')} "
+                              f"or --discretization {have}")
+
+
 def parse_platforms(text: str) -> list[str]:
     out = [p.strip().lower() for p in text.split(",") if p.strip()]
     if not out:
@@ -90,6 +119,7 @@ class Params:
     trials: int = 100
     env: str = "CartPole-v0"
     network: str = "programs/qlearn.yaml"
+    discretization: str = "paper"
 
     def to_json(self) -> dict:
         return {"format": FORMAT, **asdict(self), "eval_seed_base": EVAL_SEED_BASE}
@@ -182,6 +212,7 @@ def prepare(out: Path, params: Params) -> list[dict]:
             have = json.loads(meta_path.read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError) as e:
             raise ExperimentError(f"{meta_path}: unreadable ({e})") from None
+        have.setdefault("discretization", "tuned")     # written before they were named
         diff = [k for k in want if have.get(k) != want[k]]
         if diff:
             k = diff[0]
@@ -210,6 +241,7 @@ class Task:
     env: str
     network: str
     threads: int = 1
+    discretization: str = "paper"
 
 
 def plan(params: Params, done: set, out: Path, vm_chunk: int = 20, cpu_chunk: int = 1,
@@ -231,14 +263,15 @@ def plan(params: Params, done: set, out: Path, vm_chunk: int = 20, cpu_chunk: in
             if cur:
                 runs.append(cur)
             tasks += [Task(platform, budget, r, str(out.resolve()), params.trials,
-                           params.env, resolve_network(params.network), threads) for r in runs]
+                           params.env, resolve_network(params.network), threads,
+                           params.discretization) for r in runs]
     # the random policy (an all-equal Q-table: every action a coin flip) at 0 updates,
     # judged with the same trials and evaluation seeds: the 0 of the learning curves
     todo = [params.seed + k for k in range(params.agents)
             if ("random", 0, params.seed + k) not in done]
     if todo:
         tasks.append(Task("random", 0, todo, str(out.resolve()), params.trials, params.env,
-                          "", threads))
+                          "", threads, params.discretization))
     # the longest tasks first keeps the pool busy to the end
     tasks.sort(key=lambda t: -t.budget * len(t.seeds))
     return tasks
@@ -260,7 +293,7 @@ def run_task(task: Task) -> list[dict]:
     folder.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     if task.platform == "random":
-        policies = [random_policy(s) for s in task.seeds]
+        policies = [random_policy(s, task.discretization) for s in task.seeds]
     elif task.platform == "vm":
         policies = _train_vm(task)
     else:
@@ -282,11 +315,11 @@ def run_task(task: Task) -> list[dict]:
     return rows
 
 
-def random_policy(seed: int):
+def random_policy(seed: int, discretization: str = "paper"):
     """All-equal Q-values: greedy play breaks every tie at random (a uniform policy)."""
     from ucc.policyfile import N_STATES, Policy
-    from ucc.baseline.qlearn import DEFAULT_THETA_DOT_EDGES, DEFAULT_THETA_EDGES
-    return Policy(edges=[list(DEFAULT_THETA_EDGES), list(DEFAULT_THETA_DOT_EDGES)],
+    from ucc.discretization import get
+    return Policy(edges=get(discretization).edges, discretization=discretization,
                   q=[[0] * N_STATES, [0] * N_STATES],
                   meta={"platform": "random", "seed": seed, "updates": 0, "budget": 0,
                         "early_stop": False})
@@ -308,5 +341,6 @@ def _train_cpu(task: Task):
     from ucc.baseline.qlearn import Config, train
     out = []
     for s in task.seeds:
-        out.append(train(Config(updates=task.budget), s).policy())
+        out.append(train(Config(updates=task.budget, discretization=task.discretization),
+                         s).policy())
     return out
