@@ -183,3 +183,38 @@ def test_progress_bar(tmp_path):
     r = invoke("experiment", "--out", str(tmp_path / "p"), "--agents", "1", "--budgets",
                "100", "--platform", "cpu", "--trials", "1", "--workers", "1", "--progress")
     assert r.exit_code == 0 and "2/2" in r.output and "agent" in r.output
+
+
+def test_discretization_is_recorded_named_and_checked(tmp_path):
+    import json
+    from ucc.policyfile import read
+    for disc in ("paper", "tuned"):
+        out = tmp_path / disc
+        r = invoke("experiment", "--out", str(out), *TINY, "--platform", "vm,cpu",
+                   "--discretization", disc)
+        assert r.exit_code == 0, r.output
+        meta = json.loads((out / "experiment.json").read_text())
+        assert meta["discretization"] == disc
+        assert meta["network"] == {"paper": "programs/qlearn.yaml",
+                                   "tuned": "programs/qlearn-tuned.yaml"}[disc]
+        for row in read_rows(out / "agents.csv"):
+            assert read(out / row["policy"]).discretization == disc
+        rep = invoke("report", str(out), "--no-figures")
+        assert f"Discretization: `{disc}`" in rep.output
+    # resuming with the other discretization, or a network of the other one: refused
+    r = invoke("experiment", "--out", str(tmp_path / "paper"), *TINY, "--platform", "cpu",
+               "--discretization", "tuned")
+    assert r.exit_code == 1 and "discretization is 'paper'" in r.output
+    r = invoke("experiment", "--out", str(tmp_path / "x"), *TINY, "--platform", "vm",
+               "--discretization", "tuned", "--network", "programs/qlearn.yaml")
+    assert r.exit_code == 1 and "discretizes 'paper'" in r.output
+    # a folder of before the option reads as tuned
+    old = tmp_path / "tuned" / "experiment.json"
+    meta = json.loads(old.read_text())
+    del meta["discretization"]
+    old.write_text(json.dumps(meta))
+    r = invoke("experiment", "--out", str(tmp_path / "tuned"), *TINY, "--platform", "vm,cpu",
+               "--discretization", "tuned")
+    assert r.exit_code == 0, r.output
+    assert "Discretization: `tuned`" in invoke("report", str(tmp_path / "tuned"),
+                                              "--no-figures").output

@@ -213,7 +213,8 @@ def prepare(out: Path, params: Params) -> list[dict]:
         except (OSError, json.JSONDecodeError) as e:
             raise ExperimentError(f"{meta_path}: unreadable ({e})") from None
         have.setdefault("discretization", "tuned")     # written before they were named
-        diff = [k for k in want if have.get(k) != want[k]]
+        diff = sorted((k for k in want if have.get(k) != want[k]),
+                      key=lambda k: k != "discretization")     # the cause, when it is
         if diff:
             k = diff[0]
             raise ExperimentError(
