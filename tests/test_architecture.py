@@ -29,7 +29,7 @@ COMPILER = ("ucc.syntax", "ucc.lower", "ucc.isa", "ucc.check", "ucc.lint", "ucc.
 VM = ("vm",)
 APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment", "ucc.mapping",
         "ucc.discretization")
-COMMANDS = ("ucc.cli", "ucc.boot")
+COMMANDS = ("ucc.cli", "ucc.boot", "ucc.__main__")
 
 
 def modules(root: Path = ROOT) -> dict[str, Path]:
