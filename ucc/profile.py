@@ -109,6 +109,9 @@ def _validate(p: Profile, where: str) -> None:
             raise bad(k, f"expected a positive integer, got {v!r}")
     if p.accumulator not in ("saturate", "wrap"):
         raise bad("accumulator", f"expected 'saturate' or 'wrap', got {p.accumulator!r}")
+    if p.delay_bits > 16:
+        raise bad("delay_bits", f"ucc supports delay widths up to 16 bits (Loihi's are 6), "
+                                f"got {p.delay_bits}")
     if p.state_bits > 32 or p.payload_bits > 32:
         raise bad("state_bits", "ucc supports state and payload widths up to 32 bits")
     if p.registers > (1 << p.reg_bits):

@@ -26,6 +26,7 @@ import numpy as np
 
 from ucc.diag import did_you_mean
 
+from .semantics import epoch_time
 from .spec import Connection, Network, Probe, resolve_probe
 
 MAX_EVERY = 1 << 40
@@ -53,8 +54,7 @@ def _weights(st, cs):
 def _kept_trace(st, cs, name: str):
     """A trace the connection's learning keeps, as it is after the last step run: the
     row of the epoch's history for that step (vm.state.ConnState.H)."""
-    T = cs.conn.learning.t_epoch
-    return cs.H[name][(st.step - 1) % T + 1 if st.step else 0]
+    return cs.H[name][epoch_time(st.step - 1, cs.conn.learning.t_epoch) if st.step else 0]
 
 
 def _post_trace(k: int):

@@ -102,9 +102,6 @@ class Rule:
         """The variables the rule reads (a bracketed factor's variable, not the factor)."""
         return {factor_parts(v)[0] for t in self.terms for v in t.vars}
 
-    def factors(self) -> set[str]:
-        return {v for t in self.terms for v in t.vars}
-
     def epochs(self) -> set[int]:
         """The K of every uK the rule reads."""
         return {int(v[1:]) for v in self.variables() if v[0] == "u"}

@@ -67,12 +67,8 @@ class Learning:
         return names
 
     @property
-    def x_traces(self) -> list[str]:
-        """The spike-driven pre traces (x1, x2) and post traces (yK) kept, in order."""
-        return [n for n in ("x1", "x2") if n in self.spike_traces]
-
-    @property
     def y_traces(self) -> list[str]:
+        """The spike-driven post traces (yK) kept, in order."""
         return sorted(n for n in self.spike_traces if n[0] == "y")
 
     @property

@@ -63,7 +63,7 @@ class ConnState:
     def __init__(self, conn, agents: int, net: Network):
         self.conn = conn
         self.mask = conn.mask
-        self.D = None
+        self.D = self.TX = self.TY = None
         self.H: dict[str, np.ndarray] = {}
         if conn.plastic:
             lr = conn.learning

@@ -514,9 +514,7 @@ def rule_vars(binary: bool = False, zero=()):
 
 def rule_inputs(lr, prof) -> tuple[set, list[int], list[int]]:
     """The variables a connection's rules read, the K of its uK and its trace numbers."""
-    names = set()
-    for rule in lr.rules:
-        names |= rule.variables()
+    names = lr.reads()
     us = sorted({int(v[1:]) for v in names if v[0] == "u"})
     ys = sorted({int(v[1:]) for v in names if v[0] == "y" and v != "y0"})
     for y in ys:
@@ -572,20 +570,18 @@ def _learn(c, cs, pops, pindex, prof, S) -> list[str]:
     return o
 
 
-def epoch_vars(lr, binary: bool = False):
+def epoch_vars(lr):
     """The variable lookup of a connection that keeps traces or epochs (docs/learning.md):
     a kept trace read at dependency ``dep`` is the C local ``{name}_{dep}`` (``_e``: at
     the epoch's end), uK a local ``u{K}``, x0 / y0 the locals of the epoch's spikes, and
     the rest as :func:`rule_vars`."""
-    plain = rule_vars(binary)
+    plain = rule_vars()
 
     def var(v: str, dep: str = ""):
         if v in lr.spike_traces:
             return CVal(f"{v}_{dep if dep in ('x0', 'y0') else 'e'}")
-        if v == "y0":
-            return CBit(v) if binary else CVal(v)
-        if v[0] == "u":
-            return CBit(v) if binary else CVal(v)
+        if v == "y0" or v[0] == "u":            # (u0 too: a local, 1 in every epoch)
+            return CVal(v)
         return plain(v)
     return var
 

@@ -44,6 +44,9 @@ class BatchedEngine:
                                   dtype=np.uint64)
         self.skipped = 0
         self._vars: dict[int, frozenset] = {}
+        # per plastic connection: whether its rules take the skipping stage (Learning.plain)
+        self.plain = {cs.conn.index: cs.conn.learning.plain for cs in state.conns
+                      if cs.conn.plastic}
 
     # ------------------------------------------------------------ one step
     def step(self) -> None:
@@ -273,7 +276,7 @@ class BatchedEngine:
             c = cs.conn
             if not c.plastic:
                 continue
-            if not c.learning.plain:
+            if not self.plain[c.index]:
                 self.learn_epochs(cs)
                 continue
             pre, post = st.pops[c.pre], st.pops[c.post]

@@ -196,8 +196,7 @@ class CompiledEngine:
         """A connection's learning arrays for the pointer table; one zero where the
         connection has none (a static one, a rule without delays, a trace not kept)."""
         none = np.zeros(1, I64)
-        arrays = {"T": cs.T, "D": cs.D, "TX": getattr(cs, "TX", None),
-                  "TY": getattr(cs, "TY", None)}
+        arrays = {"T": cs.T, "D": cs.D, "TX": cs.TX, "TY": cs.TY}
         arrays.update({f"H_{n}": cs.H.get(n) for n in cgen.TRACE_NAMES})
         return {k: none if v is None else v for k, v in arrays.items()}
 
