@@ -20,6 +20,12 @@ from ucc import discretization as D  # noqa: E402
 FRAC = 12
 LO, HI = -(1 << 23), (1 << 23) - 1
 VARIANTS = {"": {}, "-exact": {"exact": True}, "-fresh": {"fresh": True}}
+# the paper's circuit with one part of its schedule switched, for the measured causes of
+# docs/reproduction.md (paper discretization only): Rc's parameters, or Ra's and As's
+# generator (the standard library's xorshift instead of the LCG)
+SCHEDULE_VARIANTS = {"-eps-last": {"rate": {"from_last": 1}},
+                     "-no-stop": {"rate": {"early_stop": 0}},
+                     "-xorshift": {"rng": "xorshift"}}
 
 
 def bins(axis):
@@ -52,17 +58,37 @@ def discretization_lines(d: D.Discretization) -> list[str]:
 
 
 def main(out: Path, exact: bool = False, fresh: bool = False,
-         discretization: str = "paper") -> None:
+         discretization: str = "paper", variant: str = "") -> None:
     """exact: the output layer writes new Q-values exactly at T8 (qlearn-exact.yaml).
     fresh: Q(s_t, .) is read again at T1, after the previous turn's write, so the update
-    starts from the current value (qlearn-fresh.yaml; O_R0 and O_R1 are not needed)."""
+    starts from the current value (qlearn-fresh.yaml; O_R0 and O_R1 are not needed).
+    variant: a name of SCHEDULE_VARIANTS: Rc's parameters set so."""
+    rate_params = SCHEDULE_VARIANTS.get(variant, {}).get("rate", {})
+    xorshift = SCHEDULE_VARIANTS.get(variant, {}).get("rng") == "xorshift"
+    # xorshift's state must not be 0: seeds 1 .. 2^23 - 1
+    ra_seed, as_seed = ((f'"(seed * {m} + {c}) % 8388607 + 1"' for m, c in
+                         ((40503, 777), (69069, 4242))) if xorshift else
+                        (f'"(seed * {m} + {c}) % 8388608"' for m, c in
+                         ((40503, 777), (69069, 4242))))
+    rng = "_xorshift" if xorshift else ""
     d = D.get(discretization)
     th, om = bins(d.theta), bins(d.theta_dot)
     cells = [(t, o) for t in th for o in om]          # index = bin_theta * 12 + bin_omega
     L = []
     w = L.append
-    name = filename(discretization, "-fresh" if fresh else "-exact" if exact else "")
-    if fresh:
+    name = filename(discretization, variant or ("-fresh" if fresh else "-exact" if exact else ""))
+    if variant == "-eps-last":
+        w(f"# {name}: the paper's circuit with epsilon = alpha computed from the last")
+        w("# finished episode's score instead of the current episode's score so far (Rc's")
+        w("# from_last; docs/reproduction.md).")
+    elif variant == "-xorshift":
+        w(f"# {name}: the paper's circuit with a better generator for exploration and")
+        w("# ties: Ra and As draw from the standard library's 24-bit xorshift instead of")
+        w("# the cc65 LCG (CartPole's resets keep the LCG; docs/reproduction.md).")
+    elif variant == "-no-stop":
+        w(f"# {name}: the paper's circuit without its early stop: Rc never halts the")
+        w("# gating chain, training runs the whole budget (docs/reproduction.md).")
+    elif fresh:
         w(f"# {name}: the paper's circuit reading Q(s_t, .) afresh: S_t sends s_t to")
         w("# the input layer again at T8, so the output layer reads the Q-values at T1, after")
         w("# the previous turn's write, and O_t holds current values (docs/qlearn.md).")
@@ -78,7 +104,10 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
     w("#")
     w(f"#   ucc run programs/{name} --updates 50000 --seed 1 --save-policy p.json")
     w("description: on-chip tabular Q-learning of CartPole (train"
-      + (", fresh read)" if fresh else ", exact write)" if exact else ")"))
+      + (", fresh read)" if fresh else ", exact write)" if exact else
+         ", epsilon from the last episode)" if variant == "-eps-last" else
+         ", no early stop)" if variant == "-no-stop" else
+         ", xorshift exploration)" if variant == "-xorshift" else ")"))
     w("steps: 450000                    # 50,000 turns of the nine-step loop (the paper's peak)")
     w("seed: 1")
     w("")
@@ -92,9 +121,9 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
         ("Op", "output.uc", 2, {}),
         ("St1", "relay.uc", 2, {"params": {"order": 0}}),      # S_t+1
         ("St", "relay.uc", 2, {"params": {"order": 0}}),       # S_t
-        ("Rc", "rate.uc", 1, {}),
-        ("Ra", "random_action.uc", 1, {"init": {"seed": '"(seed * 40503 + 777) % 8388608"'}}),
-        ("As", "action_select.uc", 1, {"init": {"seed": '"(seed * 69069 + 4242) % 8388608"'}}),
+        ("Rc", "rate.uc", 1, {"params": rate_params} if rate_params else {}),
+        ("Ra", f"random_action{rng}.uc", 1, {"init": {"seed": ra_seed}}),
+        ("As", f"action_select{rng}.uc", 1, {"init": {"seed": as_seed}}),
         ("AR", "relay.uc", 1, {"params": {"order": 0}}),
         ("At", "relay.uc", 1, {"params": {"order": 0}}),
         ("Rw0", "relay.uc", 1, {"params": {"order": 0}}),
@@ -335,3 +364,5 @@ if __name__ == "__main__":
         for variant, kw in VARIANTS.items():
             main(here / filename(disc, variant), discretization=disc, **kw)
         infer(here / filename(disc, "-infer"), discretization=disc)
+    for variant in SCHEDULE_VARIANTS:
+        main(here / filename("paper", variant), variant=variant)

@@ -3,6 +3,9 @@
 //   epsilon = alpha = max(0.1, min(1, 1 - log10((score + 1) / 25)))
 // in Q12 (4096 = 1.0) without division or floating point, and inhibits the gating
 // chain (at G2) once an episode reaches the stopping score.
+// With from_last = 1 the score in the formula is the last finished episode's (set at
+// each failure, 0 before the first), not the current one's so far; with
+// early_stop = 0 training never halts (docs/reproduction.md measures both).
 neuron rate
 
 in  gate                 // nonzero: this neuron's step of the nine-step loop
@@ -13,7 +16,10 @@ out halt                 // inhibits gate G2: training stops
 
 state score: 0..1000 = 0
 state turns: 0..8388607 = 0      // turns of the ring so far (read by the host at the end)
+state last: 0..1000 = 0         // the score of the last finished episode
 param stop_score: 0..1000 = 500
+param from_last: 0..1 = 0        // 1: epsilon and alpha from `last`, not `score`
+param early_stop: 0..1 = 1       // 0: never halt
 
 const ONE = 4096                 // 1.0 in Q12
 const EPS_MIN = fx(0.1, 12)      // 410
@@ -38,7 +44,13 @@ if r == 0 {
 if r > 0 {
     score = min(score + 1, 1000)
 }
+if r < 0 {
+    last = score
+}
 let v = score + 1
+if from_last != 0 {
+    v = last + 1
+}
 let e = ONE
 if v >= 199 {
     e = EPS_MIN
@@ -67,6 +79,6 @@ send(eps, e)
 send(alpha, e)
 if r < 0 {
     score = 0
-} else if score >= stop_score {
+} else if early_stop != 0 && score >= stop_score {
     send(halt, 1)
 }

@@ -76,6 +76,63 @@ def test_early_stop_at_500():
     pytest.fail("no early stop in 40 seeds")
 
 
+def test_without_the_early_stop_the_budget_is_spent():
+    for seed in range(40):
+        r = train(Config(updates=30_000), seed)
+        if r.early_stop:
+            full = train(Config(updates=30_000, early_stop=False), seed)
+            assert not full.early_stop and full.updates == 30_000
+            assert full.best_score >= 500
+            return
+    pytest.fail("no early stop in 40 seeds")
+
+
+def test_epsilon_from_the_last_episode(monkeypatch):
+    """epsilon = alpha is rate(the last finished episode's score): within an episode
+    every step reads one score, the first episode's is 0 (rate 1), and each later one
+    reads the score its predecessor ended with."""
+    import ucc.baseline.qlearn as Q
+    reads = []
+
+    class Spy(list):
+        def __getitem__(self, k):
+            reads.append(k)
+            return list.__getitem__(self, k)
+
+    real = Q.rate_table
+    monkeypatch.setattr(Q, "rate_table", lambda cfg: Spy(real(cfg)))
+    run = Q.train(Config(updates=3000, epsilon_score="last"), 5)
+    runs = [k for i, k in enumerate(reads) if i == 0 or k != reads[i - 1]]
+    assert runs[0] == 0 and len(runs) > 10 and len(set(runs)) > 5
+    assert run.episodes >= len(runs)                 # one score per episode at most
+    reads.clear()
+    Q.train(Config(updates=3000), 5)                 # running: a new score every step
+    changes = sum(a != b for a, b in zip(reads, reads[1:]))
+    assert changes > 5 * len(runs)
+    monkeypatch.undo()
+    assert run.q != Q.train(Config(updates=3000), 5).q
+
+
+def test_chip_resets_are_the_circuits_q12_draws():
+    from ucc.baseline.qlearn import _FloatEnv
+    from ucc.fixedpoint.lcg import LCG
+    env = _FloatEnv(3, LCG(12345), chip_resets=True)
+    seen = set()
+    for _ in range(300):
+        env.reset()
+        for v in env.env.state:
+            k = v * 4096
+            assert k == int(k) and -204 <= k <= 204
+            seen.add(int(k))
+    assert min(seen) < -190 and max(seen) > 190
+    r = train(Config(updates=2000, resets="chip"), 1)
+    assert r.q != train(Config(updates=2000), 1).q
+    with pytest.raises(ValueError, match="resets"):
+        Config(resets="numpy")
+    with pytest.raises(ValueError, match="epsilon_score"):
+        Config(epsilon_score="first")
+
+
 # ---------------------------------------------------------------- policy files
 def _policy(q=None):
     q = q or [[0] * 72, [0] * 72]
@@ -138,3 +195,28 @@ def test_evaluate_hand_policy_and_random():
     assert rnd.mean < 50 and not rnd.solved
     assert evaluate(_policy(), trials=20, seed=0).scores == rnd.scores
     assert max(good.scores) <= 200                       # CartPole-v0's TimeLimit
+
+
+def test_evaluation_ties_left_always_pushes_left():
+    """ties="left": an all-equal table plays action 0 every step (numpy.argmax's choice),
+    so every trial is the episode of always pushing left from its start state."""
+    import gymnasium as gym
+    from ucc.baseline.evaluate import evaluate
+    policy = pol.Policy(edges=[list(DEFAULT_THETA_EDGES), list(DEFAULT_THETA_DOT_EDGES)],
+                        q=[[0] * 72, [0] * 72], meta={"platform": "test", "seed": 1})
+    ev = evaluate(policy, trials=5, seed=11, ties="left")
+    env = gym.make("CartPole-v0")
+    want = []
+    env.reset(seed=11)
+    for t in range(5):
+        if t:
+            env.reset()
+        n, done = 0, False
+        while not done:
+            _, _, term, trunc, _ = env.step(0)
+            n, done = n + 1, term or trunc
+        want.append(n)
+    assert ev.scores == want
+    assert evaluate(policy, trials=5, seed=11).scores != want     # a coin differs
+    with pytest.raises(ValueError, match="ties"):
+        evaluate(policy, trials=1, ties="right")

@@ -227,6 +227,8 @@ DRIVERS = {
     "explain-unknown-code": (cli("explain", "E010"), "'E0910'"),
     "new-unknown-template": (cli("new", "cell", "-o", "TMP/cell.uc", "--from", "lifx"),
                              "did you mean"),
+    "experiment-cpu-switch": (cli("experiment", "--out", "TMP/run", "--cpu", "erly_stop=off"),
+                              "'early_stop'"),
     # network files
     "missing-network": (in_tmp(lambda t: __import__("vm.loader").loader.load_network(
         t / "nett.yaml"), "net.yaml"), "'TMP/net.yaml'"),

@@ -218,3 +218,98 @@ def test_discretization_is_recorded_named_and_checked(tmp_path):
     assert r.exit_code == 0, r.output
     assert "Discretization: `tuned`" in invoke("report", str(tmp_path / "tuned"),
                                               "--no-figures").output
+
+
+def test_independent_seeding_gives_each_budget_its_own_agents(tmp_path):
+    params = runner.Params(agents=3, budgets=[200, 400, 600], seeding="independent", seed=5)
+    assert [params.seeds(b) for b in params.budgets] == [[5, 6, 7], [8, 9, 10], [11, 12, 13]]
+    assert runner.Params(agents=3, budgets=[200, 400], seed=5).seeds(400) == [5, 6, 7]
+    out = tmp_path / "ind"
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu",
+               "--seeding", "independent")
+    assert r.exit_code == 0, r.output
+    rows = read_rows(out / "agents.csv")
+    by: dict = {}
+    for row in rows:
+        by.setdefault((row["platform"], row["budget"]), []).append((row["seed"],
+                                                                    row["eval_seed"]))
+    by = {k: sorted(v) for k, v in by.items()}
+    # training seeds differ per budget; the evaluation start states stay the agent's
+    assert by[("cpu", 200)] == [(0, 1_000_000), (1, 1_000_001)]
+    assert by[("cpu", 400)] == [(2, 1_000_000), (3, 1_000_001)]
+    assert by[("random", 0)] == [(0, 1_000_000), (1, 1_000_001)]
+    assert json.loads((out / "experiment.json").read_text())["seeding"] == "independent"
+    # the same folder refuses paired seeding
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu")
+    assert r.exit_code == 1 and "seeding is 'independent'" in r.output
+
+
+def test_cpu_switches_and_ties_are_parsed_recorded_and_used(tmp_path):
+    from ucc.policyfile import read
+    assert runner.parse_cpu_switches(["early_stop=off", "epsilon-score=last",
+                                      "div8=on"]) == {"early_stop": False,
+                                                      "epsilon_score": "last"}
+    assert runner.parse_cpu_switches(["int_round=nearest"]) == {"int_round": "nearest"}
+    for bad, msg in ((["early_stop"], "KEY=VALUE"), (["early_stop=maybe"], "on or off"),
+                     (["resets=numpy"], "one of gym, chip"), (["clamp=on", "clamp=off"],
+                                                              "set twice"),
+                     (["erly_stop=off"], "did you mean 'early_stop'")):
+        with pytest.raises(ExperimentError, match=msg):
+            runner.parse_cpu_switches(bad)
+    out = tmp_path / "sw"
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu", "--ties", "left",
+               "--cpu", "early_stop=off", "--cpu", "resets=chip")
+    assert r.exit_code == 0, r.output
+    assert "cpu early_stop=off, cpu resets=chip" in r.output and "ties left" in r.output
+    meta = json.loads((out / "experiment.json").read_text())
+    assert meta["cpu"] == {"early_stop": False, "resets": "chip"} and meta["ties"] == "left"
+    rows = read_rows(out / "agents.csv")
+    for row in rows:
+        pol = read(out / row["policy"])
+        if row["platform"] == "cpu":
+            assert pol.meta["switches"]["resets"] == "chip"
+            assert pol.meta["switches"]["early_stop"] is False
+    # the random policy is judged with a coin even under --ties left: its scores vary,
+    # where always pushing left would end every trial within a few steps alike
+    rnd = [r for r in rows if r["platform"] == "random"]
+    assert any(r["max_score"] > r["min_score"] for r in rnd) or \
+        any(r["mean_score"] > 15 for r in rnd)
+
+
+def test_folders_of_before_the_new_parameters_resume(tmp_path):
+    out = tmp_path / "old"
+    assert invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu").exit_code == 0
+    meta = json.loads((out / "experiment.json").read_text())
+    for key in ("seeding", "ties", "cpu"):
+        del meta[key]
+    (out / "experiment.json").write_text(json.dumps(meta))
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu")
+    assert r.exit_code == 0 and "nothing to do" in r.output, r.output
+    r = invoke("experiment", "--out", str(out), *TINY, "--platform", "cpu", "--ties", "left")
+    assert r.exit_code == 1 and "ties is 'random'" in r.output
+
+
+def test_paper_grid_smoke(tmp_path):
+    """CI's small version of the committed paper grid (docs/reproduction.md): both
+    platforms at two of the paper's budgets, then the report with its verdict table."""
+    out = tmp_path / "paper"
+    r = invoke("experiment", "--out", str(out), "--agents", "3", "--budgets", "10000,50000",
+               "--trials", "5", "--workers", "1", "--no-progress")
+    assert r.exit_code == 0, r.output
+    rows = read_rows(out / "agents.csv")
+    assert len(rows) == 3 * (2 * 2 + 1)
+    rep = invoke("report", str(out), "--no-figures", "--against", str(out))
+    assert rep.exit_code == 0, rep.output
+    text = rep.output
+    assert "### Every number the paper states" in text
+    for line in ("| VM | Success rate | 50,000 | 36 |", "| CPU | Best agent | 10,000 | 200.00 |",
+                 "| VM | All agents | 50,000 | 167.03 |"):
+        assert line in text
+    verdict_rows = [ln for ln in text.split("### Every number", 1)[1].split("\n\n")[2]
+                    .splitlines()[2:]]
+    assert len(verdict_rows) == 4                     # the paper's numbers at 10k and 50k
+    assert all(ln.split(" | ")[6] in ("inside", "outside", "equal", "differs")
+               for ln in verdict_rows)
+    # against itself: every difference is zero and every p is 1
+    section = text.split("### Against", 1)[1]
+    assert section.count("| +0 | 1.000 |") == 4

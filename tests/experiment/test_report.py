@@ -113,7 +113,9 @@ def _best_cells(text):
     for line in text.splitlines():
         if line.startswith(head):
             col = [c.strip() for c in line.strip("|").split("|")].index("best agent")
-        elif line.startswith("| ") and col is not None and not line.startswith("|---"):
+        elif not line.startswith("|"):
+            col = None                                  # the end of a per-budget table
+        elif col is not None and not line.startswith("|---"):
             cells.append(line.strip("|").split("|")[col].strip())
     return cells
 
@@ -158,3 +160,26 @@ def test_committed_record_builds_the_documented_table_and_figure(tmp_path):
     import matplotlib.image as mpimg
     img = mpimg.imread(png)
     assert img.shape[:2] == (1200, 900) and img[..., :3].std() > 0.05
+
+
+def test_fisher_exact_and_the_verdict_table():
+    from ucc.experiment.runner import read_rows
+    from ucc.experiment.report import fisher_exact, peaks, verdicts
+    # Fisher's lady tasting tea: 3 of 4 against 1 of 4, two-sided p = 34/70
+    assert abs(fisher_exact(3, 4, 1, 4) - 34 / 70) < 1e-12
+    assert fisher_exact(50, 100, 50, 100) == 1.0
+    assert fisher_exact(100, 100, 0, 100) < 1e-50
+    rows = read_rows(Path(__file__).parents[2] / "docs" / "figures" / "paper" / "agents.csv")
+    from ucc.experiment.report import summarise
+    summary = summarise(rows)
+    v = {(r["platform"], r["metric"], r["budget"]): r for r in verdicts(summary)}
+    assert len(v) == 16                             # every number of report.PAPER
+    vm50 = v[("vm", "success", 50_000)]
+    assert (vm50["ours"], vm50["paper"]) == (47.0, 36.0)
+    assert vm50["verdict"] == ("inside" if vm50["lo"] <= 36 <= vm50["hi"] else "outside")
+    assert abs(vm50["p"] - fisher_exact(47, 100, 36, 100)) < 1e-12
+    assert v[("vm", "best", 40_000)]["verdict"] == "equal"
+    assert v[("vm", "success", 60_000)]["paper"] == "≈30"
+    pk = {(r["platform"], r["metric"]): r for r in peaks(summary)}
+    assert pk[("vm", "success")]["ours"] == max(
+        (k for k in summary if k[0] == "vm"), key=lambda k: (summary[k]["success"][0], -k[1]))[1]

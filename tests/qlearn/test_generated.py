@@ -16,6 +16,9 @@ def test_networks_are_current(tmp_path):
             mod.main(tmp_path / names[-1], discretization=disc, **kw)
         names.append(mod.filename(disc, "-infer"))
         mod.infer(tmp_path / names[-1], discretization=disc)
+    for variant in mod.SCHEDULE_VARIANTS:
+        names.append(mod.filename("paper", variant))
+        mod.main(tmp_path / names[-1], variant=variant)
     assert names[:4] == ["qlearn.yaml", "qlearn-exact.yaml", "qlearn-fresh.yaml",
                          "qlearn-infer.yaml"]
     assert sorted(names) == sorted(p.name for p in PROGRAMS.glob("qlearn*.yaml"))

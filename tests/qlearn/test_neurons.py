@@ -108,11 +108,36 @@ def test_rate_calculator_schedule_and_halt():
     assert not nrn.step(gate=0, reward=1)["eps?"].any()
 
 
+def test_rate_calculator_from_the_last_episode_and_without_a_stop():
+    """from_last = 1: epsilon from the last finished episode's score (0 before the first
+    failure, set at each failure); early_stop = 0: no halt however long an episode."""
+    nrn = Neuron("rate.uc", params={"from_last": 1, "early_stop": 0})
+    score, last = 0, 0
+    worst = 0.0
+    for t in range(1300):
+        r = -1 if t in (40, 90, 700) else 1
+        out = nrn.step(gate=1, reward=r)
+        if r < 0:
+            last = score
+        score = 0 if r < 0 else min(score + 1, 1000)
+        worst = max(worst, abs(out["eps"][0, 0] / 4096 - _eps(last)))
+        assert out["alpha"][0, 0] == out["eps"][0, 0]
+        assert not out["halt?"].any(), t
+        assert nrn.reg("last")[0, 0] == last and nrn.reg("score")[0, 0] == score
+    assert worst < 1.5e-3 and score == 599 and last == 609
+
+
+# the paper's LCG and the xorshift of qlearn-xorshift.yaml (whose state must not be 0)
+GENERATORS = {"": '"(seed * 7919 + i * 104729) % 8388608"',
+              "_xorshift": '"(seed * 7919 + i * 104729) % 8388607 + 1"'}
+
+
+@pytest.mark.parametrize("rng", GENERATORS)
 @pytest.mark.parametrize("eps", [0, 410, 2048, 4096])
-def test_random_action_explores_with_probability_epsilon(eps):
+def test_random_action_explores_with_probability_epsilon(eps, rng):
     agents, n = 50, 40
-    nrn = Neuron("random_action.uc", size=n, agents=agents,
-                 init={"seed": '"(seed * 7919 + i * 104729) % 8388608"'})
+    nrn = Neuron(f"random_action{rng}.uc", size=n, agents=agents,
+                 init={"seed": GENERATORS[rng]})
     explored = left = total = 0
     for _ in range(10):
         out = nrn.step(gate=1, eps=eps)
@@ -125,11 +150,13 @@ def test_random_action_explores_with_probability_epsilon(eps):
         assert abs(left / explored - 0.5) < 0.06
 
 
-def test_action_select_override_greedy_and_random_ties():
+@pytest.mark.parametrize("rng", GENERATORS)
+def test_action_select_override_greedy_and_random_ties(rng):
     n = 4000
     qd = RNG.integers(-20, 21, n)
     ov = RNG.choice([-1, 0, 1], n)
-    nrn = Neuron("action_select.uc", size=n, init={"seed": '"(i * 2654435761 + 1) % 8388608"'})
+    nrn = Neuron(f"action_select{rng}.uc", size=n,
+                 init={"seed": '"(i * 2654435761 + 1) % 8388607 + 1"'})
     a = nrn.step(gate=1, qdiff=row(qd), override=row(ov))["action"][0]
     assert np.all(a[ov != 0] == ov[ov != 0])
     greedy = (ov == 0) & (qd != 0)

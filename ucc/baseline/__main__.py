@@ -41,6 +41,12 @@ def _add_switches(ap):
     ap.add_argument("--int-round", choices=["nearest", "floor"], default=None)
     ap.add_argument("--fixed-cartpole", action="store_true")
     ap.add_argument("--lcg", action="store_true")
+    ap.add_argument("--no-early-stop", dest="early_stop", action="store_false",
+                    help="train the whole budget (no stop at an episode of 500)")
+    ap.add_argument("--epsilon-score", choices=["running", "last"], default="running",
+                    help="epsilon = alpha from the current episode's score or the last one's")
+    ap.add_argument("--resets", choices=["gym", "chip"], default="gym",
+                    help="gymnasium's reset draws or the on-chip CartPole's Q12 LCG draws")
 
 
 def _add_discretization(ap):
@@ -51,7 +57,8 @@ def _add_discretization(ap):
 def _cfg(args) -> Config:
     return Config(updates=args.updates, div8=args.div8, clamp=args.clamp,
                   int_round=args.int_round, fixed_cartpole=args.fixed_cartpole, lcg=args.lcg,
-                  discretization=args.discretization)
+                  early_stop=args.early_stop, epsilon_score=args.epsilon_score,
+                  resets=args.resets, discretization=args.discretization)
 
 
 def run_config(cfg: Config, agents: int, seed0: int = 0, trials: int = 100):

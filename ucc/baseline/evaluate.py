@@ -4,7 +4,9 @@ Each trial is one episode of ``gymnasium.make("CartPole-v0")`` (so the TimeLimit
 200 steps is gymnasium's own); the score is the number of steps survived.  The
 environment is seeded once with ``seed`` and its resets then continue the stream;
 states are binned by the policy's discretization (``ucc.discretization.of_policy``);
-ties between the two Q-values are broken by a numpy generator seeded from ``seed``.
+ties between the two Q-values are broken by a numpy generator seeded from ``seed``
+(``ties="random"``, the default) or always go to action 0, push left (``ties="left"``:
+what ``numpy.argmax(Q[s])`` does, the usual gym agent's greedy play).
 An agent *solves* CartPole-v0 when its mean over 100 trials is >= 195 (the paper's
 criterion).
 """
@@ -19,6 +21,7 @@ from .. import discretization
 from ..policyfile import Policy, PolicyError
 
 SOLVED_MEAN = 195.0
+TIES = ("random", "left")
 
 
 @dataclass
@@ -46,7 +49,10 @@ def make_env(env_id: str = "CartPole-v0"):
 
 
 def evaluate(policy: Policy, trials: int = 100, seed: int = 0,
-             env_id: str = "CartPole-v0") -> Evaluation:
+             env_id: str = "CartPole-v0", ties: str = "random") -> Evaluation:
+    if ties not in TIES:
+        raise ValueError(f"ties must be one of {', '.join(TIES)}, not {ties!r}")
+    random_ties = ties == "random"
     try:
         state = discretization.of_policy(policy).state
     except ValueError as e:
@@ -63,7 +69,10 @@ def evaluate(policy: Policy, trials: int = 100, seed: int = 0,
         while True:
             s = state(float(obs[2]), float(obs[3]))
             a, b = q0[s], q1[s]
-            act = (0 if a > b else 1) if a != b else int(rng.integers(2))
+            if a != b:
+                act = 0 if a > b else 1
+            else:
+                act = int(rng.integers(2)) if random_ties else 0
             obs, _, term, trunc, _ = env.step(act)
             n += 1
             if term or trunc:

@@ -27,6 +27,20 @@ docs/baseline.md for why the CPU baseline has the /8):
 ``fixed_cartpole``  train in the integer CartPole of ucc.fixedpoint.cartpole
 ``lcg``             the cc65 LCG (23-bit) for exploration, ties and resets instead of
                     numpy's PCG64 generator
+
+The paper's schedule, as candidate causes of a difference from its numbers (issue 15,
+docs/reproduction.md), each switchable alone:
+
+``epsilon_score``   "running" (the default: epsilon = alpha from the current episode's
+                    score so far, recomputed every step, as the chip's Rc does) or
+                    "last" (from the last finished episode's score, constant within an
+                    episode; 0 before the first failure)
+``early_stop``      True (the default): training ends when an episode's score reaches
+                    ``early_stop_score``; False: it runs the whole budget
+``resets``          "gym" (the default: gymnasium's uniform draws on [-0.05, 0.05]) or
+                    "chip": the on-chip CartPole's reset, floor(409 X / 2^23) - 204 in
+                    Q12 from its LCG (uniform on -204..204 / 4096, +-0.0498), in the
+                    float environment
 """
 from __future__ import annotations
 
@@ -72,12 +86,18 @@ def state_index(theta: float, theta_dot: float, e_th, e_thd) -> int:
     return bisect_right(e_th, theta) * (len(e_thd) + 1) + bisect_right(e_thd, theta_dot)
 
 
+# rate(score) is 0.1 from this score on (log10((198 + 1) / 25) > 0.9)
+RATE_FLOOR_SCORE = 198
+
+
 def rate(score: int) -> float:
     """epsilon = alpha = max(0.1, min(1, 1 - log10((score + 1) / 25))) (paper Eq. 7)."""
     return max(0.1, min(1.0, 1.0 - math.log10((score + 1) / 25.0)))
 
 
 Q12 = 4096
+EPSILON_SCORES = ("running", "last")
+RESETS = ("gym", "chip")
 GAMMA_Q12 = round(0.99 * Q12)   # 4055 = 0.989990...
 
 
@@ -96,8 +116,17 @@ class Config:
     fixed_cartpole: bool = False
     lcg: bool = False
     discretization: str = "tuned"           # ucc.discretization: tuned | paper
+    epsilon_score: str = "running"          # running | last
+    early_stop: bool = True
+    resets: str = "gym"                     # gym | chip
 
     def __post_init__(self):
+        if self.epsilon_score not in EPSILON_SCORES:
+            raise ValueError(f"epsilon_score must be one of {', '.join(EPSILON_SCORES)}, "
+                             f"not {self.epsilon_score!r}")
+        if self.resets not in RESETS:
+            raise ValueError(f"resets must be one of {', '.join(RESETS)}, not "
+                             f"{self.resets!r}")
         d = D.get(self.discretization)
         if d.theta.kind != "digitize" and (self.theta_edges == DEFAULT_THETA_EDGES
                                            and self.theta_dot_edges == DEFAULT_THETA_DOT_EDGES):
@@ -115,13 +144,19 @@ class Config:
 
     def switches(self) -> dict:
         return {"div8": self.div8, "clamp": self.clamp, "int_round": self.int_round,
-                "fixed_cartpole": self.fixed_cartpole, "lcg": self.lcg}
+                "fixed_cartpole": self.fixed_cartpole, "lcg": self.lcg,
+                "epsilon_score": self.epsilon_score, "early_stop": self.early_stop,
+                "resets": self.resets}
 
     def label(self) -> str:
-        """Name relative to the baseline (float64 with div8)."""
+        """Name relative to the baseline (float64 with div8, the paper's schedule)."""
         sw = self.switches()
         on = ["no-div8"] if not sw.pop("div8") else []
-        on += [k if v is True else f"int_{v}" for k, v in sw.items() if v]
+        on += [] if sw.pop("early_stop") else ["no-early-stop"]
+        on += [f"epsilon_{sw.pop('epsilon_score')}"] if sw["epsilon_score"] != "running" else []
+        on += [f"resets_{sw.pop('resets')}"] if sw["resets"] != "gym" else []
+        on += [k if v is True else f"int_{v}" for k, v in sw.items()
+               if v and k not in ("epsilon_score", "resets")]
         return "+".join(on) or "float"
 
 
@@ -156,17 +191,22 @@ class Result:
 class _FloatEnv:
     """gymnasium's CartPoleEnv (float64 physics, float32 observations), no TimeLimit."""
 
-    def __init__(self, seed: int, reset_lcg: LCG | None):
+    def __init__(self, seed: int, reset_lcg: LCG | None, chip_resets: bool = False):
         from gymnasium.envs.classic_control.cartpole import CartPoleEnv
         self.env = CartPoleEnv()
         self.env.reset(seed=seed)
         self.reset_lcg = reset_lcg
+        self.chip_resets = chip_resets
 
     def reset(self):
         obs, _ = self.env.reset()
         if self.reset_lcg is not None:
             g = self.reset_lcg
-            self.env.state = np.array([-0.05 + 0.1 * g.random() for _ in range(4)])
+            if self.chip_resets:       # cartpole.uc's reset_value, as a float
+                self.env.state = np.array([((409 * g.next()) >> 23) - 204
+                                           for _ in range(4)], dtype=float) / Q12
+            else:
+                self.env.state = np.array([-0.05 + 0.1 * g.random() for _ in range(4)])
             obs = np.array(self.env.state, dtype=np.float32)
         return float(obs[2]), float(obs[3])
 
@@ -198,6 +238,11 @@ class _FixedEnv:
 
 
 # ---------------------------------------------------------------- training
+def rate_table(cfg: Config) -> list[float]:
+    """rate(k) for every score k training can look up (the last entry for any above)."""
+    return [rate(k) for k in range(max(cfg.early_stop_score, RATE_FLOOR_SCORE) + 2)]
+
+
 def train(cfg: Config, seed: int) -> Result:
     t0 = time.perf_counter()
     ss = np.random.SeedSequence(seed)
@@ -207,8 +252,14 @@ def train(cfg: Config, seed: int) -> Result:
         reset_lcg, ex_lcg, tie_lcg = LCG(s_reset), LCG(s_explore), LCG(s_tie)
     else:
         reset_lcg = ex_lcg = tie_lcg = None
+    chip_resets = cfg.resets == "chip"
+    if chip_resets and reset_lcg is None:
+        reset_lcg = LCG(seeds_from(seed, 1)[0])
     rng = np.random.default_rng(rng_seed)
-    env = (_FixedEnv if cfg.fixed_cartpole else _FloatEnv)(env_seed, reset_lcg)
+    if cfg.fixed_cartpole:
+        env = _FixedEnv(env_seed, reset_lcg)          # its LCG resets are the chip's
+    else:
+        env = _FloatEnv(env_seed, reset_lcg, chip_resets)
 
     bins = cfg.bins()
     state = bins.state
@@ -220,7 +271,7 @@ def train(cfg: Config, seed: int) -> Result:
     Q = [list(q0), list(q0)]
     R = cfg.reward
     gamma = cfg.gamma
-    rates = [rate(k) for k in range(cfg.early_stop_score + 2)]
+    rates = rate_table(cfg)
     alpha_q = [round(r * Q12) for r in rates]
     u_shift = 12 + (3 if cfg.div8 else 0)
     nearest = cfg.int_round == "nearest"
@@ -246,9 +297,11 @@ def train(cfg: Config, seed: int) -> Result:
             return coin()
         return 0 if q0_ > q1_ else 1
 
+    from_last = cfg.epsilon_score == "last"
     th, thd = env.reset()
     s = state(th, thd)
     score = 0
+    last = 0                                      # the last finished episode's score
     a = choose(s, rates[0])
     episodes, best = 1, 0
     early = False
@@ -261,9 +314,15 @@ def train(cfg: Config, seed: int) -> Result:
         else:
             r = R
             score += 1
-        k = score if score < len(rates) else len(rates) - 1
+        if from_last:
+            if term:
+                last = score
+            k = last if last < len(rates) else len(rates) - 1
+            eps = rates[k]
+        else:
+            k = score if score < len(rates) else len(rates) - 1
+            eps = rates[0] if term else rates[k]
         s2 = state(th, thd)
-        eps = rates[0] if term else rates[k]
         a2 = choose(s2, eps)                      # T2: action from Q(s_{t+1}) before T8
         q_sa = Q[a][s]
         if integer:
@@ -289,7 +348,7 @@ def train(cfg: Config, seed: int) -> Result:
         done_updates += 1
         if score > best:
             best = score
-        if score >= cfg.early_stop_score:
+        if cfg.early_stop and score >= cfg.early_stop_score:
             early = True
             break
         if term:

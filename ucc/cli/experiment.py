@@ -52,6 +52,18 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
 @click.option("--network", default=None,
               help="The VM's Q-learning network (default: the discretization's, "
                    "programs/qlearn.yaml or programs/qlearn-tuned.yaml).")
+@click.option("--seeding", type=click.Choice(runner.SEEDINGS), default="paired",
+              show_default=True,
+              help="paired: agent k has seed S+k at every budget; independent: the i-th "
+                   "budget's agents have seeds S+i*agents+k (docs/experiment.md).")
+@click.option("--ties", type=click.Choice(["random", "left"]), default="random",
+              show_default=True,
+              help="How greedy evaluation breaks a tie of the two Q-values: a coin, or "
+                   "always action 0 (push left, numpy.argmax's choice).")
+@click.option("--cpu", "cpu_switches", multiple=True, metavar="KEY=VALUE",
+              help="A CPU baseline switch (repeatable): " + ", ".join(
+                  f"{k}={'on|off' if v == 'bool' else '|'.join(v)}"
+                  for k, v in runner.CPU_SWITCHES.items()) + " (docs/baseline.md).")
 @click.option("--chunk", type=int, default=20, show_default=True,
               help="VM agents per task (one compiled Simulation).")
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local",
@@ -62,7 +74,8 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
               help="A progress bar on stderr (default: when stderr is a terminal).")
 @guarded
 def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
-                   discretization, network, chunk, executor, scheduler, progress):
+                   discretization, network, seeding, ties, cpu_switches, chunk, executor,
+                   scheduler, progress):
     """Train fresh agents for each budget on each platform, judge each in CartPole-v0,
     and append one row per agent to OUT/agents.csv (resumable: run the same command
     again after an interruption).  Summarise with `ucc report OUT`."""
@@ -85,7 +98,9 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
         network = network or runner.NETWORKS[discretization]
         params = Params(agents=agents, budgets=runner.parse_budgets(budgets),
                         platforms=runner.parse_platforms(platforms), seed=seed,
-                        trials=trials, network=network, discretization=discretization)
+                        trials=trials, network=network, discretization=discretization,
+                        seeding=seeding, ties=ties,
+                        cpu=runner.parse_cpu_switches(cpu_switches))
         runner.resolve_network(network)
         if "vm" in params.platforms:
             runner.check_network(network, discretization)
@@ -112,7 +127,11 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
     todo = sum(len(t.seeds) for t in tasks)
     click.echo(f"{out}: {total} agents ({', '.join(params.platforms)} x "
                f"{len(params.budgets)} budgets x {params.agents}, and the random policy; "
-               f"discretization {params.discretization}), "
+               f"discretization {params.discretization}"
+               + "".join(f", {k} {v}" for k, v in (("seeding", params.seeding),
+                                                  ("ties", params.ties)) if v != Params.__dataclass_fields__[k].default)
+               + "".join(f", cpu {k}={runner.switch_text(v)}" for k, v in params.cpu.items())
+               + "), "
                f"{total - todo} done, "
                f"{todo} to do in {len(tasks)} tasks on "
                + (f"{n_workers} worker{'s' if n_workers > 1 else ''}" if executor == "local"
@@ -152,8 +171,13 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
 @click.option("--figure", "fig_path", default=None,
               help="Write the Fig. 5-like PNG here (default FOLDER/figures/fig5.png).")
 @click.option("--no-figures", is_flag=True, help="Only the table.")
+@click.option("--against", "against", default=None, type=click.Path(file_okay=False),
+              metavar="BASE",
+              help="Add the differences from experiment folder BASE per platform and "
+                   "budget (success rate with Fisher's exact p, all-agent mean with a "
+                   "bootstrap interval).")
 @guarded
-def report_cmd(folder, md_path, fig_path, no_figures):
+def report_cmd(folder, md_path, fig_path, no_figures, against):
     """The paper's metrics per platform and budget from FOLDER/agents.csv: a Markdown
     table (stdout and FOLDER/report.md) beside the paper's numbers, and Fig. 5-like
     PNG panels with 95% intervals."""
@@ -163,7 +187,8 @@ def report_cmd(folder, md_path, fig_path, no_figures):
                    "--no-figures writes only the table, without matplotlib")
     try:
         text = report(Path(folder), Path(md_path) if md_path else None,
-                      Path(fig_path) if fig_path else None, figures=not no_figures)
+                      Path(fig_path) if fig_path else None, figures=not no_figures,
+                      against=Path(against) if against else None)
     except ExperimentError as e:
         raise fail("E0930", str(e)) from None
     click.echo(text)

@@ -14,6 +14,13 @@ Bootstrap intervals are percentile intervals of 2000 resamples from a generator
 seeded from (0, platform, budget), so the report is a pure function of agents.csv.  The paper's numbers are
 those its text gives (section IV); the others are marked "—".
 
+``verdicts`` sets every number the paper states beside ours: *inside* when the paper's
+value lies in our 95% interval, *outside* when not; the best agent (no interval) is
+*equal* or *differs*.  A success rate is a binomial sample on both sides (the paper's
+100 agents too), so its row also gives the two-sided Fisher exact test of the two
+counts: p < 0.05 says the two samples differ, whatever our interval says.  "Near 30%"
+is read as 30.
+
 The best agent has no interval.  It is the sample maximum, an order statistic: a
 bootstrap resample never holds a value above it, so a percentile interval of it always
 ends at the observed best (and is [200, 200] once a few agents reach the ceiling of
@@ -52,6 +59,10 @@ PAPER = {
 }
 SOLVED = 195.0
 B = 2000
+PAPER_AGENTS = 100          # per platform and budget (section IV-A)
+# where the paper's curves peak (its text): (platform, metric) -> budget
+PAPER_PEAKS = {("cpu", "success"): 90_000, ("cpu", "all"): 90_000,
+               ("vm", "success"): 50_000, ("vm", "top50"): 50_000, ("vm", "all"): 50_000}
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -62,6 +73,20 @@ def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     c = (p + z * z / (2 * n)) / d
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
     return (0.0 if k == 0 else max(0.0, c - h), 1.0 if k == n else min(1.0, c + h))
+
+
+def fisher_exact(k1: int, n1: int, k2: int, n2: int) -> float:
+    """Two-sided Fisher exact test of k1/n1 against k2/n2: the probability, with the
+    margins fixed, of a table at most as likely as the one observed."""
+    total, column = n1 + n2, k1 + k2
+
+    def prob(a: int) -> float:
+        return math.comb(n1, a) * math.comb(n2, column - a) / math.comb(total, column)
+
+    observed = prob(k1)
+    lo, hi = max(0, column - n2), min(n1, column)
+    return min(1.0, sum(p for p in map(prob, range(lo, hi + 1))
+                        if p <= observed * (1 + 1e-9)))
 
 
 def _top50(x: np.ndarray, axis=-1) -> np.ndarray:
@@ -84,6 +109,7 @@ def metrics(scores: list[float], solved: list[bool], rng) -> dict:
         v = float(f(x[None, :])[0])
         b = f(boot)
         out[name] = (v, float(np.percentile(b, 2.5)), float(np.percentile(b, 97.5)))
+        out["_boot_" + name] = b                  # the resampled values, for compare()
     return out
 
 
@@ -159,7 +185,85 @@ def markdown(summary: dict, source: str = "agents.csv",
                       + "{:.2f} at {:,} updates.".format(
                           *max(((summary[k]["all"][0], k[1]) for k in summary
                                 if k[0] == p), key=lambda t: (t[0], -t[1]))), ""]
+    lines += _verdict_lines(summary)
     return "\n".join(lines)
+
+
+def verdicts(summary: dict) -> list[dict]:
+    """Every number of PAPER that our grid has a budget for, beside ours: platform,
+    metric, budget, paper, ours, lo, hi (nan without an interval), verdict, and for a
+    success rate the Fisher exact p of the two counts."""
+    out = []
+    for (platform, metric), values in PAPER.items():
+        for budget, paper in values.items():
+            m = summary.get((platform, budget))
+            if m is None:
+                continue
+            approx = isinstance(paper, str)
+            value = float(paper.lstrip("≈")) if approx else float(paper)
+            ours, lo, hi = m[metric]
+            if INTERVALS[metric] is None:
+                verdict = "equal" if math.isclose(ours, value) else "differs"
+            else:
+                verdict = "inside" if lo <= value <= hi else "outside"
+            row = {"platform": platform, "metric": metric, "budget": budget,
+                   "paper": paper, "ours": ours, "lo": lo, "hi": hi, "verdict": verdict,
+                   "p": math.nan}
+            if metric == "success":
+                row["p"] = fisher_exact(m["solved"], m["n"],
+                                        round(value * PAPER_AGENTS / 100), PAPER_AGENTS)
+            out.append(row)
+    return out
+
+
+def peaks(summary: dict) -> list[dict]:
+    """Where each curve the paper names a peak of peaks in ours (the smallest budget of
+    the highest value)."""
+    out = []
+    for (platform, metric), budget in PAPER_PEAKS.items():
+        keys = [k for k in summary if k[0] == platform]
+        if not keys:
+            continue
+        best = max(keys, key=lambda k: (summary[k][metric][0], -k[1]))
+        out.append({"platform": platform, "metric": metric, "paper": budget,
+                    "ours": best[1], "value": summary[best][metric][0]})
+    return out
+
+
+def _verdict_lines(summary: dict) -> list[str]:
+    rows = verdicts(summary)
+    if not rows:
+        return []
+    lines = ["### Every number the paper states", "",
+             "Ours with its 95% interval, and whether the paper's value is inside it "
+             "(best agent: equal or not; it has no interval).  Success rates: the "
+             f"two-sided Fisher exact p of our count against the paper's (of "
+             f"{PAPER_AGENTS} agents).", "",
+             "| platform | metric | updates | paper | ours | 95% interval | verdict | "
+             "Fisher p |", "|---|---|---:|---:|---:|---:|---|---:|"]
+    for r in rows:
+        fmt = "{:.0f}" if r["metric"] == "success" else "{:.2f}"
+        paper = r["paper"] if isinstance(r["paper"], str) else fmt.format(r["paper"])
+        interval = ("—" if math.isnan(r["lo"]) else
+                    f"[{r['lo']:.0f}, {r['hi']:.0f}]" if r["metric"] == "success" else
+                    f"[{r['lo']:.1f}, {r['hi']:.1f}]")
+        p = "—" if math.isnan(r["p"]) else f"{r['p']:.3f}" if r["p"] >= 0.001 else "<0.001"
+        lines.append(f"| {PLATFORM_NAMES.get(r['platform'], r['platform']).split(' ')[0]} "
+                     f"| {TITLES[r['metric']].split(' (')[0]} | {r['budget']:,} | {paper} "
+                     f"| {fmt.format(r['ours'])} | {interval} | {r['verdict']} | {p} |")
+    inside = sum(r["verdict"] in ("inside", "equal") for r in rows)
+    lines += ["", f"{inside} of {len(rows)} inside (or equal).", ""]
+    pk = peaks(summary)
+    if pk:
+        lines += ["Where the curves peak (the smallest budget of the highest value):", "",
+                  "| platform | metric | paper | ours |", "|---|---|---:|---:|"]
+        for r in pk:
+            fmt = "{:.0f}%" if r["metric"] == "success" else "{:.2f}"
+            lines.append(f"| {PLATFORM_NAMES.get(r['platform'], r['platform']).split(' ')[0]}"
+                         f" | {TITLES[r['metric']].split(' (')[0]} | {r['paper']:,} | "
+                         f"{r['ours']:,} ({fmt.format(r['value'])}) |")
+        lines.append("")
+    return lines
 
 
 def _disc_summary(name: str) -> str:
@@ -238,8 +342,48 @@ def figure(summary: dict, path: Path, dpi: int = 100,
     tmp.replace(path)
 
 
+def compare(base: dict, summary: dict) -> list[dict]:
+    """Per (platform, budget) that both summaries have: the success rates and all-agent
+    means of ``base`` and ``summary``, their differences, the Fisher exact p of the two
+    success counts, and a 95% bootstrap interval of the difference of the means (the
+    two resamples of metrics(), each seeded from its key)."""
+    out = []
+    for key in sorted(set(base) & set(summary)):
+        if key[0] == "random":
+            continue
+        a, b = base[key], summary[key]
+        d_all = b["all"][0] - a["all"][0]
+        diff = b["_boot_all"] - a["_boot_all"]
+        out.append({"platform": key[0], "budget": key[1],
+                    "base_success": a["success"][0], "success": b["success"][0],
+                    "d_success": b["success"][0] - a["success"][0],
+                    "p": fisher_exact(a["solved"], a["n"], b["solved"], b["n"]),
+                    "base_all": a["all"][0], "all": b["all"][0], "d_all": d_all,
+                    "d_all_lo": float(np.percentile(diff, 2.5)),
+                    "d_all_hi": float(np.percentile(diff, 97.5))})
+    return out
+
+
+def compare_markdown(rows: list[dict], base_name: str, name: str) -> str:
+    lines = [f"### Against `{base_name}`", "",
+             f"`{name}` minus `{base_name}`: success rate (percentage points, two-sided "
+             f"Fisher exact p of the two counts) and all-agent mean (95% bootstrap "
+             f"interval of the difference).", "",
+             "| platform | updates | success % | Δ | Fisher p | all agents | Δ [95%] |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        p = f"{r['p']:.3f}" if r["p"] >= 0.001 else "<0.001"
+        lines.append(f"| {PLATFORM_NAMES.get(r['platform'], r['platform']).split(' ')[0]} "
+                     f"| {r['budget']:,} | {r['base_success']:.0f} → {r['success']:.0f} | "
+                     f"{r['d_success']:+.0f} | {p} | {r['base_all']:.2f} → {r['all']:.2f} "
+                     f"| {r['d_all']:+.2f} [{r['d_all_lo']:+.1f}, {r['d_all_hi']:+.1f}] |")
+    if not rows:
+        lines.append("| — | no platform and budget in common | | | | | |")
+    return "\n".join(lines) + "\n"
+
+
 def report(folder: Path, md_path: Path | None = None, fig_path: Path | None = None,
-           figures: bool = True) -> str:
+           figures: bool = True, against: Path | None = None) -> str:
     csv_path = folder / "agents.csv"
     if not csv_path.exists():
         raise ExperimentError(f"{folder}: no agents.csv (run `ucc experiment --out "
@@ -250,6 +394,12 @@ def report(folder: Path, md_path: Path | None = None, fig_path: Path | None = No
     summary = summarise(rows)
     disc = experiment_discretization(folder)
     text = markdown(summary, discretization=disc)
+    if against is not None:
+        base_csv = against / "agents.csv"
+        if not base_csv.exists():
+            raise ExperimentError(f"--against {against}: no agents.csv")
+        base = summarise(read_rows(base_csv))
+        text += "\n" + compare_markdown(compare(base, summary), str(against), str(folder))
     (md_path or folder / "report.md").write_text(text + "\n", encoding="utf-8")
     if figures:
         figure(summary, fig_path or folder / "figures" / "fig5.png", discretization=disc)

@@ -1,10 +1,12 @@
 """The experiment grid and its resumable record, ``DIR/agents.csv``.
 
 For each platform and budget, agents ``k = 0 .. agents-1`` are trained with seed
-``S + k`` (the same seeds for every budget: independent runs per budget, as in the
-paper) and judged greedily in gymnasium's ``CartPole-v0`` over ``trials`` episodes,
-seeded ``EVAL_SEED_BASE + S + k`` (the same start states for an agent index on every
-platform and budget).  One row per agent is appended to ``agents.csv`` as soon as the
+``S + k`` (``seeding="paired"``, the default: the same seeds for every budget, so an
+agent that stopped early is the same agent at every larger budget) or ``S + i * agents
++ k`` for the i-th budget (``seeding="independent"``: every budget its own agents), and
+judged greedily in gymnasium's ``CartPole-v0`` over ``trials`` episodes, seeded
+``EVAL_SEED_BASE + S + k`` (the same start states for an agent index on every platform
+and budget, with either seeding).  One row per agent is appended to ``agents.csv`` as soon as the
 agent is judged (flush + fsync); an interrupted run is resumed by running the same
 command again: rows already present are skipped, a half-written last line is dropped.
 """
@@ -22,6 +24,14 @@ PLATFORMS = ("vm", "cpu")
 # the VM network of each discretization (ucc.discretization; programs/make_qlearn.py)
 NETWORKS = {"paper": "programs/qlearn.yaml", "tuned": "programs/qlearn-tuned.yaml"}
 EVAL_SEED_BASE = 1_000_000
+SEEDINGS = ("paired", "independent")
+# the CPU baseline's switches ``--cpu KEY=VALUE`` may set (ucc.baseline.qlearn.Config)
+CPU_SWITCHES = {"div8": "bool", "clamp": "bool", "int_round": ("none", "nearest", "floor"),
+                "fixed_cartpole": "bool", "lcg": "bool",
+                "epsilon_score": ("running", "last"), "early_stop": "bool",
+                "resets": ("gym", "chip")}
+BOOLS = {"on": True, "true": True, "yes": True, "1": True,
+         "off": False, "false": False, "no": False, "0": False}
 FORMAT = "ucc-experiment/1"
 COLUMNS = ["platform", "budget", "seed", "updates", "early_stop", "mean_score", "solved",
            "min_score", "max_score", "train_seconds", "eval_seed", "policy"]
@@ -97,6 +107,44 @@ def check_network(network: str, discretization: str) -> None:
                               f"or --discretization {have}")
 
 
+def parse_cpu_switches(items) -> dict:
+    """``KEY=VALUE`` items of ``--cpu`` as Config keyword arguments (only those that differ
+    from the baseline's defaults are kept, so the record names what was switched)."""
+    from ucc.baseline.qlearn import Config
+    from ucc.diag import did_you_mean
+    default = Config()
+    out: dict = {}
+    for item in items:
+        key, eq, text = item.partition("=")
+        key, text = key.strip().replace("-", "_"), text.strip().lower()
+        if not eq or not key:
+            raise ExperimentError(f"--cpu {item!r}: expected KEY=VALUE, e.g. "
+                                  f"--cpu early_stop=off")
+        kind = CPU_SWITCHES.get(key)
+        if kind is None:
+            hint = did_you_mean(key, CPU_SWITCHES)
+            raise ExperimentError(f"--cpu {item}: unknown switch {key!r} (the switches: "
+                                  f"{', '.join(CPU_SWITCHES)})" + (f"; {hint}" if hint else ""))
+        if key in out:
+            raise ExperimentError(f"--cpu {item}: {key} is set twice")
+        if kind == "bool":
+            if text not in BOOLS:
+                raise ExperimentError(f"--cpu {item}: {key} is on or off")
+            value = BOOLS[text]
+        else:
+            if text not in kind:
+                raise ExperimentError(f"--cpu {item}: {key} is one of {', '.join(kind)}")
+            value = None if text == "none" else text
+        out[key] = value
+    return {k: v for k, v in out.items() if getattr(default, k) != v}
+
+
+def switch_text(value) -> str:
+    """A CPU switch's value as ``--cpu`` spells it."""
+    return {True: "on", False: "off", None: "none"}.get(value, str(value)) \
+        if isinstance(value, (bool, type(None))) else str(value)
+
+
 def parse_platforms(text: str) -> list[str]:
     out = [p.strip().lower() for p in text.split(",") if p.strip()]
     if not out:
@@ -120,6 +168,16 @@ class Params:
     env: str = "CartPole-v0"
     network: str = "programs/qlearn.yaml"
     discretization: str = "paper"
+    seeding: str = "paired"
+    ties: str = "random"                 # greedy evaluation: ucc.baseline.evaluate.TIES
+    cpu: dict = field(default_factory=dict)     # CPU baseline switches (Config fields)
+
+    def seeds(self, budget: int) -> list[int]:
+        """The training seeds of a budget's agents (k = 0 .. agents-1)."""
+        first = self.seed
+        if self.seeding == "independent":
+            first += self.budgets.index(budget) * self.agents
+        return list(range(first, first + self.agents))
 
     def to_json(self) -> dict:
         return {"format": FORMAT, **asdict(self), "eval_seed_base": EVAL_SEED_BASE}
@@ -213,6 +271,8 @@ def prepare(out: Path, params: Params) -> list[dict]:
         except (OSError, json.JSONDecodeError) as e:
             raise ExperimentError(f"{meta_path}: unreadable ({e})") from None
         have.setdefault("discretization", "tuned")     # written before they were named
+        for key, old in (("seeding", "paired"), ("ties", "random"), ("cpu", {})):
+            have.setdefault(key, old)                  # written before these existed
         diff = sorted((k for k in want if have.get(k) != want[k]),
                       key=lambda k: k != "discretization")     # the cause, when it is
         if diff:
@@ -243,6 +303,9 @@ class Task:
     network: str
     threads: int = 1
     discretization: str = "paper"
+    eval_seeds: list[int] = field(default_factory=list)    # one per seed
+    ties: str = "random"
+    cpu: dict = field(default_factory=dict)
 
 
 def plan(params: Params, done: set, out: Path, vm_chunk: int = 20, cpu_chunk: int = 1,
@@ -253,8 +316,9 @@ def plan(params: Params, done: set, out: Path, vm_chunk: int = 20, cpu_chunk: in
     for platform in params.platforms:
         size = vm_chunk if platform == "vm" else cpu_chunk
         for budget in params.budgets:
-            todo = [params.seed + k for k in range(params.agents)
-                    if (platform, budget, params.seed + k) not in done]
+            seeds = params.seeds(budget)
+            eval_seed = {s: EVAL_SEED_BASE + params.seed + k for k, s in enumerate(seeds)}
+            todo = [s for s in seeds if (platform, budget, s) not in done]
             runs, cur = [], []
             for s in todo:
                 if cur and (s != cur[-1] + 1 or len(cur) >= size):
@@ -265,14 +329,16 @@ def plan(params: Params, done: set, out: Path, vm_chunk: int = 20, cpu_chunk: in
                 runs.append(cur)
             tasks += [Task(platform, budget, r, str(out.resolve()), params.trials,
                            params.env, resolve_network(params.network), threads,
-                           params.discretization) for r in runs]
+                           params.discretization, [eval_seed[s] for s in r], params.ties,
+                           params.cpu if platform == "cpu" else {}) for r in runs]
     # the random policy (an all-equal Q-table: every action a coin flip) at 0 updates,
     # judged with the same trials and evaluation seeds: the 0 of the learning curves
     todo = [params.seed + k for k in range(params.agents)
             if ("random", 0, params.seed + k) not in done]
     if todo:
         tasks.append(Task("random", 0, todo, str(out.resolve()), params.trials, params.env,
-                          "", threads, params.discretization))
+                          "", threads, params.discretization,
+                          [EVAL_SEED_BASE + s for s in todo], "random"))   # a coin always
     # the longest tasks first keeps the pool busy to the end
     tasks.sort(key=lambda t: -t.budget * len(t.seeds))
     return tasks
@@ -301,18 +367,21 @@ def run_task(task: Task) -> list[dict]:
         policies = _train_cpu(task)
     per_agent = (time.perf_counter() - t0) / len(task.seeds)
     rows = []
+    eval_seeds = dict(zip(task.seeds, task.eval_seeds or
+                          [EVAL_SEED_BASE + s for s in task.seeds]))
     for pol in policies:
         seed = int(pol.meta["seed"])
         rel = policy_relpath(task.platform, task.budget, seed)
         write(out / rel, pol)
-        ev = evaluate(pol, trials=task.trials, seed=EVAL_SEED_BASE + seed, env_id=task.env)
+        ev = evaluate(pol, trials=task.trials, seed=eval_seeds[seed], env_id=task.env,
+                      ties=task.ties)
         rows.append({"platform": task.platform, "budget": task.budget, "seed": seed,
                      "updates": int(pol.meta["updates"]),
                      "early_stop": bool(pol.meta["early_stop"]),
                      "mean_score": round(ev.mean, 4), "solved": bool(ev.solved),
                      "min_score": int(min(ev.scores)), "max_score": int(max(ev.scores)),
                      "train_seconds": round(per_agent, 3),
-                     "eval_seed": EVAL_SEED_BASE + seed, "policy": rel})
+                     "eval_seed": eval_seeds[seed], "policy": rel})
     return rows
 
 
@@ -342,6 +411,6 @@ def _train_cpu(task: Task):
     from ucc.baseline.qlearn import Config, train
     out = []
     for s in task.seeds:
-        out.append(train(Config(updates=task.budget, discretization=task.discretization),
-                         s).policy())
+        out.append(train(Config(updates=task.budget, discretization=task.discretization,
+                                **task.cpu), s).policy())
     return out
