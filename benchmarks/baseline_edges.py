@@ -16,7 +16,11 @@ from ucc.baseline.qlearn import DEFAULT_THETA_EDGES, Config, theta_dot_edges, tr
 
 THETA_SETS = {
     "uniform6": DEFAULT_THETA_EDGES,                      # 6 equal bins over +-0.2095
-    "muetsch": [round(v, 6) for v in np.linspace(-0.418, 0.418, 11)[1::2]],  # round() buckets over +-0.418
+    # round() buckets over +-0.418, as digitize edges rounded to 6 places: the sweep
+    # that led to the named `paper` discretization (ucc.discretization.PAPER, whose
+    # bound is gymnasium's float32 0.41887903 and whose theta_dot is not a sweep of L);
+    # kept as it was run, so benchmarks/results/baseline_edges_*.txt stay its output
+    "muetsch": [round(v, 6) for v in np.linspace(-0.418, 0.418, 11)[1::2]],
 }
 
 
