@@ -13,8 +13,8 @@ sources (every ``"E0123"``/``"W0123"`` literal of ucc and vm is registered) and 
 Families: E00xx-E07xx the ``.uc`` front end; E090x object files; E091x, E0999 the
 command line; E092x ``ucc eval``; E093x ``ucc experiment``/``report``; E11xx network
 files and run requests; E13xx programs loaded by the VM; E14xx learning rules; E15xx
-run-time faults; W0xxx ``ucc lint`` of programs (``ucc.lint``); W16xx ``ucc lint`` of
-network files (``vm.netlint``).
+run-time faults; W0xxx ``ucc lint`` of programs (``ucc.lint``), but W093x ``ucc
+report``'s rows left out; W16xx ``ucc lint`` of network files (``vm.netlint``).
 
 Pure data (no imports of ucc or vm): every layer may import it, and it lists the VM's
 codes without importing the VM.
@@ -111,6 +111,7 @@ CODES: dict[str, Code] = {
     }),
     **_family("ucc.cli.experiment", {
         "E0930": "bad experiment parameters or output folder",
+        "W0931": "`ucc report --drop-bad-rows`: a row of agents.csv left out",
     }),
     # E11xx: network files (vm.yamlnode, vm.loader) and run requests
     **_family("vm", {

@@ -50,6 +50,11 @@ class DiagnosticError(Exception):
         self.diagnostics = [diags] if isinstance(diags, Diagnostic) else list(diags)
         super().__init__("; ".join(d.message for d in self.diagnostics))
 
+    def __reduce__(self):
+        """Pickled with its diagnostics (a worker process's error reaches the parent
+        intact), not with the joined message ``Exception`` would keep."""
+        return (DiagnosticError, (self.diagnostics,))
+
 
 def error(code: str, message: str, span: Span | None = None, *notes: str) -> DiagnosticError:
     return DiagnosticError(Diagnostic("error", code, message, span, [n for n in notes if n]))

@@ -39,8 +39,10 @@ def test_codes_are_well_formed():
     for code, c in CODES.items():
         assert re.fullmatch(r"[EW]\d{4}", code), code
         assert c.summary and "\n" not in c.summary and not c.summary.endswith("."), code
-        # warnings: the program linter's (ucc.lint) or the network linter's (vm.netlint)
-        assert (code[0] == "W") == c.where.startswith(("ucc.lint.", "vm.netlint.")), code
+        # warnings: the program linter's (ucc.lint), the network linter's (vm.netlint)
+        # or ucc report's rows left out (W093x)
+        assert (code[0] == "W") == (c.where.startswith(("ucc.lint.", "vm.netlint.")) or
+                                    code.startswith("W093")), code
 
 
 def test_every_code_emitted_is_registered():

@@ -90,6 +90,15 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
             raise ExperimentError(f"--chunk {chunk}: need at least one agent per task")
         if workers is not None and workers < 1:
             raise ExperimentError(f"--workers {workers}: need at least one worker")
+        cores = os.cpu_count() or 1
+        if workers is not None and workers > runner.MAX_WORKERS_PER_CORE * cores and \
+                executor == "local":
+            raise ExperimentError(f"--workers {workers}: more than "
+                                  f"{runner.MAX_WORKERS_PER_CORE} worker processes per core "
+                                  f"({cores} cores here) only slows the run down")
+        if agents > runner.MAX_AGENTS:
+            raise ExperimentError(f"--agents {agents:,}: at most {runner.MAX_AGENTS:,} "
+                                  f"agents per platform and budget")
         if executor == "dask" and not scheduler:
             raise ExperimentError("--executor dask needs --scheduler ADDRESS")
         if executor == "local" and scheduler:
@@ -102,8 +111,10 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
                         seeding=seeding, ties=ties,
                         cpu=runner.parse_cpu_switches(cpu_switches))
         runner.resolve_network(network)
+        fingerprint = None
         if "vm" in params.platforms:
             runner.check_network(network, discretization)
+            fingerprint = runner.network_fingerprint(network)    # its diagnostics, first
         if "vm" in params.platforms:
             from vm.engines.compiled import compiler
             compiler()                                  # a C compiler, before any work
@@ -112,12 +123,20 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
             from ..experiment.executors import connect_dask
             client = connect_dask(scheduler)
         out = Path(out_dir)
-        done_rows = runner.prepare(out, params)
+        done_rows, lock = runner.prepare(out, params, fingerprint)
     except ExperimentError as e:
         raise fail("E0930", str(e)) from None
     except RuntimeError as e:                           # vm.engines.compiled.CompilerUnavailable
         raise fail("E0930", f"--platform vm: {e}") from None
 
+    try:
+        _run(params, out, done_rows, workers, executor, scheduler, client, chunk, progress)
+    finally:
+        lock.release()
+
+
+def _run(params, out, done_rows, workers, executor, scheduler, client, chunk, progress):
+    """Train and judge what ``done_rows`` lacks, appending to OUT/agents.csv."""
     done = {(r["platform"], r["budget"], r["seed"]) for r in done_rows}
     total = (len(params.platforms) * len(params.budgets) + 1) * params.agents
     n_workers = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
@@ -176,8 +195,11 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
               help="Add the differences from experiment folder BASE per platform and "
                    "budget (success rate with Fisher's exact p, all-agent mean with a "
                    "bootstrap interval).")
+@click.option("--drop-bad-rows", is_flag=True,
+              help="Leave out rows of agents.csv that are not valid (repeated agents, "
+                   "garbage), with a warning naming each line, instead of refusing.")
 @guarded
-def report_cmd(folder, md_path, fig_path, no_figures, against):
+def report_cmd(folder, md_path, fig_path, no_figures, against, drop_bad_rows):
     """The paper's metrics per platform and budget from FOLDER/agents.csv: a Markdown
     table (stdout and FOLDER/report.md) beside the paper's numbers, and Fig. 5-like
     PNG panels with 95% intervals."""
@@ -185,12 +207,19 @@ def report_cmd(folder, md_path, fig_path, no_figures, against):
     if not no_figures:
         needs_plot("matplotlib", "ucc report's figures",
                    "--no-figures writes only the table, without matplotlib")
+    dropped: list | None = [] if drop_bad_rows else None
     try:
         text = report(Path(folder), Path(md_path) if md_path else None,
                       Path(fig_path) if fig_path else None, figures=not no_figures,
-                      against=Path(against) if against else None)
+                      against=Path(against) if against else None, dropped=dropped)
     except ExperimentError as e:
-        raise fail("E0930", str(e)) from None
+        raise fail("E0930", str(e),
+                   "" if drop_bad_rows else "--drop-bad-rows leaves such rows out, "
+                                            "with a warning for each") from None
+    code = "W0931"
+    for line, reason in dropped or ():
+        click.echo(f"{Path(folder) / 'agents.csv'}:{line}: warning[{code}]: row left out: "
+                   f"{reason}", err=True)
     click.echo(text)
 
 

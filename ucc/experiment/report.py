@@ -383,12 +383,15 @@ def compare_markdown(rows: list[dict], base_name: str, name: str) -> str:
 
 
 def report(folder: Path, md_path: Path | None = None, fig_path: Path | None = None,
-           figures: bool = True, against: Path | None = None) -> str:
+           figures: bool = True, against: Path | None = None,
+           dropped: list | None = None) -> str:
+    """The report of ``folder``; rows that are not valid (repeated agents, garbage)
+    raise ExperimentError, or with ``dropped`` a list are left out and listed there."""
     csv_path = folder / "agents.csv"
     if not csv_path.exists():
         raise ExperimentError(f"{folder}: no agents.csv (run `ucc experiment --out "
                               f"{folder}` first)")
-    rows = read_rows(csv_path)
+    rows = read_rows(csv_path, dropped=dropped)
     if not rows:
         raise ExperimentError(f"{csv_path}: no finished agents yet")
     summary = summarise(rows)

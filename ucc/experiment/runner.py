@@ -13,9 +13,11 @@ command again: rows already present are skipped, a half-written last line is dro
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import os
+import socket
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -25,6 +27,10 @@ PLATFORMS = ("vm", "cpu")
 NETWORKS = {"paper": "programs/qlearn.yaml", "tuned": "programs/qlearn-tuned.yaml"}
 EVAL_SEED_BASE = 1_000_000
 SEEDINGS = ("paired", "independent")
+MAX_BUDGETS = 1000           # budgets in one grid
+MAX_BUDGET = 10 ** 9         # weight updates of one agent
+MAX_AGENTS = 1_000_000       # agents per platform and budget
+MAX_WORKERS_PER_CORE = 4
 # the CPU baseline's switches ``--cpu KEY=VALUE`` may set (ucc.baseline.qlearn.Config)
 CPU_SWITCHES = {"div8": "bool", "clamp": "bool", "int_round": ("none", "nearest", "floor"),
                 "fixed_cartpole": "bool", "lcg": "bool",
@@ -63,9 +69,17 @@ def parse_budgets(text: str) -> list[int]:
             start, stop, step = parts
             if step <= 0:
                 raise ExperimentError(f"--budgets {text}: the step must be positive")
-            out = list(range(start, stop + 1, step))
+            span = range(start, stop + 1, step)
+            if len(span) > MAX_BUDGETS:
+                raise ExperimentError(f"--budgets {text}: {len(span):,} budgets; a grid "
+                                      f"has at most {MAX_BUDGETS:,}")
+            out = list(span)
         else:
+            if len(text) > 20 * MAX_BUDGETS:
+                raise ExperimentError(f"--budgets: a list of at most {MAX_BUDGETS:,} budgets")
             out = [int(p) for p in text.split(",") if p.strip()]
+    except ExperimentError:
+        raise
     except ValueError:
         raise ExperimentError(f"--budgets {text!r}: expected START:STOP:STEP or a comma "
                               f"list of integers, e.g. 10000:100000:10000") from None
@@ -75,6 +89,10 @@ def parse_budgets(text: str) -> list[int]:
     if bad:
         raise ExperimentError(f"--budgets {text}: a budget must be a positive number of "
                               f"updates, got {bad[0]}")
+    huge = [b for b in out if b > MAX_BUDGET]
+    if huge:
+        raise ExperimentError(f"--budgets {text}: {huge[0]:,} updates; a budget is at most "
+                              f"{MAX_BUDGET:,}")
     if len(set(out)) != len(out):
         raise ExperimentError(f"--budgets {text}: a budget is repeated")
     return out
@@ -184,31 +202,45 @@ class Params:
 
 
 # ------------------------------------------------------------------ the record
-def read_rows(path: Path, repair: bool = False) -> list[dict]:
-    """Rows of agents.csv.  A last line without its newline (a kill mid-write) or with
-    the wrong number of fields is dropped; with ``repair`` it is cut from the file."""
+def read_rows(path: Path, repair: bool = False, dropped: list | None = None) -> list[dict]:
+    """Rows of agents.csv.  A last line without its newline (a kill mid-write) is
+    dropped; with ``repair`` it is cut from the file.  Any other line that is not a
+    valid row (a wrong field count, a value that does not parse or is out of range, an
+    agent already seen) raises ExperimentError naming its line, or, when ``dropped`` is
+    a list, is left out and described there as ``(line, reason)``."""
     if not path.exists():
         return []
-    data = path.read_bytes()
+    data = read_input(path, "agents.csv", MAX_RECORD_BYTES)
     keep = len(data)
     if data and not data.endswith(b"\n"):
         keep = data.rfind(b"\n") + 1
     text = data[:keep].decode("utf-8", errors="replace")
-    lines = text.splitlines(keepends=True)
     rows = []
-    if lines:
+    if text:
         reader = csv.reader(io.StringIO(text))
         header = next(reader, None)
         if header != COLUMNS:
             raise ExperimentError(f"{path}: not an agents.csv of this version (header "
                                   f"{header!r})")
+        seen: dict = {}
         for rec in reader:
-            if len(rec) != len(COLUMNS):
-                continue
+            line = reader.line_num
             try:
-                rows.append(_typed(dict(zip(COLUMNS, rec))))
-            except ValueError:
+                if len(rec) != len(COLUMNS):
+                    raise ValueError(f"{len(rec)} fields, not {len(COLUMNS)}")
+                row = _typed(dict(zip(COLUMNS, rec)))
+                key = (row["platform"], row["budget"], row["seed"])
+                if key in seen:
+                    raise ValueError(f"agent {key[0]} {key[1]} seed {key[2]} again (first "
+                                     f"on line {seen[key]})")
+            except ValueError as e:
+                if dropped is None:
+                    raise ExperimentError(f"{path}:{line}: not a row of an agent: {e}") \
+                        from None
+                dropped.append((line, str(e)))
                 continue
+            seen[key] = line
+            rows.append(row)
     if repair and keep != len(data):
         with open(path, "r+b") as f:
             f.truncate(keep)
@@ -217,13 +249,62 @@ def read_rows(path: Path, repair: bool = False) -> list[dict]:
     return rows
 
 
+MAX_RECORD_BYTES = 1 << 30
+MAX_SCORE = 100_000           # a mean score above any episode cap ucc judges with
+
+
+def read_input(path: Path, what: str, cap: int) -> bytes:
+    """The bytes of a regular file of at most ``cap`` bytes (a FIFO, device or folder
+    is refused without being opened for reading)."""
+    import stat as st
+    try:
+        mode = os.stat(path).st_mode
+    except OSError as e:
+        raise ExperimentError(f"{path}: cannot read the {what} ({e.strerror})") from None
+    if not st.S_ISREG(mode):
+        raise ExperimentError(f"{path}: the {what} is not a regular file")
+    with open(path, "rb") as f:
+        data = f.read(cap + 1)
+    if len(data) > cap:
+        raise ExperimentError(f"{path}: the {what} is larger than {cap:,} bytes")
+    return data
+
+
+def _integer(text: str, lo: int, hi: int) -> int:
+    if len(text) > 20:
+        raise ValueError(f"{text[:20]}...: not an integer of at most 20 digits")
+    v = int(text)
+    if not lo <= v <= hi:
+        raise ValueError(f"{v} outside {lo:,} .. {hi:,}")
+    return v
+
+
+def _real(text: str, lo: float, hi: float) -> float:
+    v = float(text)
+    if not (lo <= v <= hi):                        # also refuses nan
+        raise ValueError(f"{text} outside {lo:g} .. {hi:g}")
+    return v
+
+
+def _flag(text: str) -> bool:
+    if text not in ("True", "False"):
+        raise ValueError(f"{text!r}: not True or False")
+    return text == "True"
+
+
 def _typed(r: dict) -> dict:
-    return {"platform": r["platform"], "budget": int(r["budget"]), "seed": int(r["seed"]),
-            "updates": int(r["updates"]), "early_stop": r["early_stop"] == "True",
-            "mean_score": float(r["mean_score"]), "solved": r["solved"] == "True",
-            "min_score": int(r["min_score"]), "max_score": int(r["max_score"]),
-            "train_seconds": float(r["train_seconds"]), "eval_seed": int(r["eval_seed"]),
-            "policy": r["policy"]}
+    if r["platform"] not in PLATFORMS + ("random",):
+        raise ValueError(f"unknown platform {r['platform']!r}")
+    big = 2 ** 63 - 1
+    return {"platform": r["platform"], "budget": _integer(r["budget"], 0, MAX_BUDGET),
+            "seed": _integer(r["seed"], 0, big),
+            "updates": _integer(r["updates"], 0, MAX_BUDGET),
+            "early_stop": _flag(r["early_stop"]),
+            "mean_score": _real(r["mean_score"], 0, MAX_SCORE), "solved": _flag(r["solved"]),
+            "min_score": _integer(r["min_score"], 0, MAX_SCORE),
+            "max_score": _integer(r["max_score"], 0, MAX_SCORE),
+            "train_seconds": _real(r["train_seconds"], 0, 1e9),
+            "eval_seed": _integer(r["eval_seed"], 0, big), "policy": r["policy"]}
 
 
 class Record:
@@ -250,9 +331,85 @@ class Record:
         self.f.close()
 
 
+# ------------------------------------------------------------------ the network's identity
+def _program_digest(obj) -> str:
+    """sha256 of what a program is to the VM: its name, profile, words, registers and
+    ports (so an edited include or another compiler's encoding is a change too)."""
+    from dataclasses import asdict as fields
+    body = [obj.name, obj.profile, obj.words, [fields(r) for r in obj.registers],
+            [fields(q) for q in obj.inputs], [fields(q) for q in obj.outputs]]
+    return hashlib.sha256(json.dumps(body, sort_keys=True, default=str)
+                          .encode("utf-8")).hexdigest()
+
+
+def network_fingerprint(network: str) -> dict:
+    """The network file's sha256 and each population's program digest; loading the
+    network also checks it (its diagnostics are raised before any folder is made)."""
+    from vm.loader import load_network
+    path = resolve_network(network)
+    net = load_network(path)
+    return {"file": hashlib.sha256(Path(path).read_bytes()).hexdigest(),
+            "programs": {name: {"program": Path(pop.program.path).name,
+                                "sha256": _program_digest(pop.program.obj)}
+                         for name, pop in net.populations.items()}}
+
+
+def fingerprint_change(have: dict, want: dict) -> str | None:
+    """What differs between two fingerprints, in words; None when nothing does."""
+    if have == want:
+        return None
+    hp, wp = have.get("programs", {}), want.get("programs", {})
+    for name in sorted(set(hp) | set(wp)):
+        if name not in wp:
+            return f"population {name} is gone"
+        if name not in hp:
+            return f"population {name} is new"
+        if hp[name] != wp[name]:
+            return (f"population {name}'s program {wp[name].get('program')} has changed "
+                    f"(another source, include or compiler)")
+    return "the network file has changed"
+
+
+# ------------------------------------------------------------------ one writer per DIR
+class FolderLock:
+    """An exclusive lock on DIR/.lock while a run writes DIR: ``flock``, so the kernel
+    drops it when the holder dies (a killed run's lock is taken over at once).  The
+    file names the holder (pid, host, start) for the message of a second run."""
+
+    def __init__(self, out: Path):
+        import fcntl
+        self.path = out / ".lock"
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.read(self.fd, 4096).decode("utf-8", "replace")
+            os.close(self.fd)
+            try:
+                h = json.loads(holder)
+                who = (f"pid {h['pid']} on {h['host']}, started "
+                       f"{time.strftime('%Y-%m-%d %H:%M:%S', time.localtime(h['started']))}")
+            except (ValueError, KeyError, TypeError):
+                who = "another process"
+            raise ExperimentError(f"--out {out} is being written by another ucc experiment "
+                                  f"({who}); wait for it to end or choose another --out") \
+                from None
+        os.ftruncate(self.fd, 0)
+        os.write(self.fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
+                                      "started": time.time()}).encode("utf-8"))
+
+    def release(self) -> None:
+        if self.fd is not None:
+            os.ftruncate(self.fd, 0)
+            os.close(self.fd)                          # closing drops the flock
+            self.fd = None
+
+
 # ------------------------------------------------------------------ preparing DIR
-def prepare(out: Path, params: Params) -> list[dict]:
-    """Check the folder and its experiment.json; return the rows already done."""
+def prepare(out: Path, params: Params, fingerprint: dict | None = None
+            ) -> tuple[list[dict], FolderLock]:
+    """Make and lock the folder, check its experiment.json (and, when both have one, the
+    network's fingerprint); return the rows already done and the held lock."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
@@ -262,14 +419,27 @@ def prepare(out: Path, params: Params) -> list[dict]:
         raise ExperimentError(f"--out {out}: not a folder")
     if not os.access(out, os.W_OK | os.X_OK):
         raise ExperimentError(f"--out {out}: the folder is not writable")
+    lock = FolderLock(out)
+    try:
+        rows = _check_record(out, params, fingerprint)
+    except BaseException:
+        lock.release()
+        raise
+    return rows, lock
+
+
+def _check_record(out: Path, params: Params, fingerprint: dict | None) -> list[dict]:
     meta_path = out / "experiment.json"
     want = params.to_json()
     csv_path = out / "agents.csv"
     if meta_path.exists():
         try:
             have = json.loads(meta_path.read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError) as e:
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
             raise ExperimentError(f"{meta_path}: unreadable ({e})") from None
+        if not isinstance(have, dict):
+            raise ExperimentError(f"{meta_path}: not an experiment record (a JSON object "
+                                  f"with format {FORMAT!r})")
         have.setdefault("discretization", "tuned")     # written before they were named
         for key, old in (("seeding", "paired"), ("ties", "random"), ("cpu", {})):
             have.setdefault(key, old)                  # written before these existed
@@ -281,14 +451,22 @@ def prepare(out: Path, params: Params) -> list[dict]:
                 f"--out {out} holds another experiment: its {k} is {have.get(k)!r}, this "
                 f"run's is {want[k]!r} (experiment.json); resume it with the same "
                 f"parameters or choose another --out")
+        recorded = have.get("network_hash")
+        if recorded and fingerprint:
+            change = fingerprint_change(recorded, fingerprint)
+            if change:
+                raise ExperimentError(
+                    f"--out {out} was trained with another {params.network}: {change} "
+                    f"since the run began (experiment.json's network_hash); its rows "
+                    f"and new ones would mix two networks: choose another --out")
     elif csv_path.exists() and csv_path.stat().st_size:
         raise ExperimentError(f"--out {out}: has an agents.csv but no experiment.json; "
                               f"choose another --out")
     else:
         from ucc.policyfile import write_json_atomic
-        write_json_atomic(meta_path, want)
-    rows = read_rows(csv_path, repair=True)
-    return rows
+        write_json_atomic(meta_path, {**want, **({"network_hash": fingerprint}
+                                                 if fingerprint else {})})
+    return read_rows(csv_path, repair=True)
 
 
 # ------------------------------------------------------------------ tasks
