@@ -216,6 +216,9 @@ def report_cmd(folder, md_path, fig_path, no_figures, against, drop_bad_rows):
         raise fail("E0930", str(e),
                    "" if drop_bad_rows else "--drop-bad-rows leaves such rows out, "
                                             "with a warning for each") from None
+    except OSError as e:
+        raise fail("E0930", f"{e.filename or folder}: cannot write: {e.strerror or e}") \
+            from None
     code = "W0931"
     for line, reason in dropped or ():
         click.echo(f"{Path(folder) / 'agents.csv'}:{line}: warning[{code}]: row left out: "
@@ -249,8 +252,11 @@ def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, 
         raise fail("E0911", f"-o {out_path}: no such folder '{out.parent}'")
     needs_plot("PIL", "ucc render")
     frames, score = episode_frames(policy, env_id, seed, random_fraction, max_steps)
-    save_gif(frames, out, fps=fps, scale=scale,
-             label=f"{env_id}  random {random_fraction:g}  " if random_fraction else
-             f"{env_id}  ")
+    try:
+        save_gif(frames, out, fps=fps, scale=scale,
+                 label=f"{env_id}  random {random_fraction:g}  " if random_fraction else
+                 f"{env_id}  ")
+    except OSError as e:
+        raise fail("E0911", f"-o {out_path}: cannot write: {e.strerror or e}") from None
     click.echo(f"{out}: {len(frames)} frames, score {score} ({env_id}, random actions "
                f"{random_fraction:g}, seed {seed})")

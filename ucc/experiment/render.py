@@ -74,8 +74,8 @@ def save_gif(frames, path: Path, fps: int = 50, scale: float = 0.5, label: str =
                            Image.BILINEAR)
         ImageDraw.Draw(im).text((4, 4), f"{label}step {k}", fill=(0, 0, 0))
         imgs.append(im.convert("P", palette=Image.ADAPTIVE, colors=64))
+    from ucc.atomic import atomic_writer
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(".tmp-" + path.name)
-    imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:],
-                 duration=max(20, int(round(1000 / fps))), loop=0, disposal=2)
-    tmp.replace(path)
+    with atomic_writer(path) as f:
+        imgs[0].save(f, format="GIF", save_all=True, append_images=imgs[1:],
+                     duration=max(20, int(round(1000 / fps))), loop=0, disposal=2)

@@ -335,11 +335,13 @@ def figure(summary: dict, path: Path, dpi: int = 100,
                  + (f"; discretization {discretization}" if discretization else ""),
                  fontsize=12)
     fig.tight_layout()
+    from ucc.atomic import atomic_writer
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(".tmp-" + path.name)
-    fig.savefig(tmp, format="png")
-    plt.close(fig)
-    tmp.replace(path)
+    try:
+        with atomic_writer(path) as f:
+            fig.savefig(f, format="png")
+    finally:
+        plt.close(fig)
 
 
 def compare(base: dict, summary: dict) -> list[dict]:
@@ -403,7 +405,8 @@ def report(folder: Path, md_path: Path | None = None, fig_path: Path | None = No
             raise ExperimentError(f"--against {against}: no agents.csv")
         base = summarise(read_rows(base_csv))
         text += "\n" + compare_markdown(compare(base, summary), str(against), str(folder))
-    (md_path or folder / "report.md").write_text(text + "\n", encoding="utf-8")
+    from ucc.atomic import write_atomic
+    write_atomic(md_path or folder / "report.md", text + "\n")
     if figures:
         figure(summary, fig_path or folder / "figures" / "fig5.png", discretization=disc)
     return text
