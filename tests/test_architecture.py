@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # the layers, lowest first (docs/architecture.md); every module of ucc and vm is in one
 COMPILER = ("ucc.syntax", "ucc.lower", "ucc.isa", "ucc.check", "ucc.lint", "ucc.analysis",
             "ucc.backend", "ucc.ir", "ucc.profile", "ucc.diag", "ucc.frontend",
-            "ucc.atomic", "ucc.cache", "ucc.paths", "ucc.docgen", "ucc.starter", "ucc.codes",
+            "ucc.atomic", "ucc.files", "ucc.cache", "ucc.paths", "ucc.docgen", "ucc.starter", "ucc.codes",
             "ucc.policyfile", "ucc.library")
 VM = ("vm",)
 APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment", "ucc.mapping",

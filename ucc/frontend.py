@@ -104,9 +104,10 @@ def compile_file_cached(path: str, profile: Profile, include_dirs=()) -> Object:
 
 
 def _read(path: str) -> bytes | None:
+    from .files import read_regular
+    from .lower.program import MAX_SOURCE_BYTES
     try:
-        with open(path, "rb") as f:
-            return f.read()
+        return read_regular(path, MAX_SOURCE_BYTES)
     except (OSError, ValueError):
         return None
 

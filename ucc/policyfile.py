@@ -97,8 +97,11 @@ def validate(d: Any, where: str = "policy") -> Policy:
         if not isinstance(row, list) or len(row) != N_STATES:
             raise PolicyError(f"{where}: q[{a}] must be a list of {N_STATES} numbers")
         for s, v in enumerate(row):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise PolicyError(f"{where}: q[{a}][{s}]: expected a finite number, got {v!r}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or (
+                    isinstance(v, int) and abs(v).bit_length() > 63) or (
+                    isinstance(v, float) and not math.isfinite(v)):
+                raise PolicyError(f"{where}: q[{a}][{s}]: expected a finite number of at "
+                                  f"most 64 bits, got {str(v)[:40]}")
     disc = d.get("discretization", OLD_DISCRETIZATION)
     if not isinstance(disc, str) or not disc.isidentifier():
         raise PolicyError(f"{where}: 'discretization' must be a name (paper, tuned), "
@@ -109,16 +112,29 @@ def validate(d: Any, where: str = "policy") -> Policy:
                   q=[list(row) for row in q], meta=meta, discretization=disc)
 
 
+MAX_POLICY_BYTES = 16 << 20
+
+
 def read(path: str | os.PathLike) -> Policy:
+    """A policy file: a regular file of at most 16 MB of UTF-8 JSON, validated."""
     try:
-        with open(path, encoding="utf-8") as f:
-            d = json.load(f)
+        from .files import read_regular
+        d = json.loads(read_regular(path, MAX_POLICY_BYTES).decode("utf-8"))
     except FileNotFoundError:
         from .diag import did_you_mean_file
         near = did_you_mean_file(path)
         raise PolicyError(f"{path}: no such file" + (f"; {near}" if near else "")) from None
     except json.JSONDecodeError as e:
         raise PolicyError(f"{path}:{e.lineno}:{e.colno}: not valid JSON: {e.msg}") from None
+    except UnicodeDecodeError as e:
+        raise PolicyError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    except RecursionError:
+        raise PolicyError(f"{path}: not a policy (JSON nested too deeply)") from None
+    except ValueError as e:                       # an integer of thousands of digits
+        raise PolicyError(f"{path}: not a policy (an integer of thousands of digits: "
+                          f"{str(e)[:60]})") from None
+    except OSError as e:
+        raise PolicyError(f"{path}: cannot read: {e.strerror or e}") from None
     return validate(d, str(path))
 
 

@@ -26,6 +26,19 @@ _ASSUMED_INT = ("word_bits", "opcode_bits", "reg_bits", "registers", "imm_bits",
 
 
 OPTIONAL = ("delay_bits",)         # keys a profile may leave out (their default applies)
+# the values ucc can model, per key (inclusive): widths that fit the engines' 64-bit
+# arithmetic with a product of two values, counts the loaders can allocate
+RANGES = {
+    "cores_per_chip": (1, 1 << 16), "neurons_per_core": (1, 1 << 20),
+    "state_bits": (8, 32), "payload_bits": (8, 32), "weight_bits": (2, 16),
+    "tag_bits": (2, 16), "trace_bits": (2, 16), "word_bits": (16, 64),
+    "opcode_bits": (4, 16), "reg_bits": (2, 8), "registers": (4, 256),
+    "imm_bits": (4, 32), "wide_imm_bits": (4, 32), "shift_bits": (3, 6),
+    "addr_bits": (4, 16), "port_bits": (1, 8), "input_ports": (1, 256),
+    "output_ports": (1, 256), "traces": (1, 8), "program_words": (1, 1 << 16),
+    "core_program_words": (1, 1 << 20), "core_state_words": (1, 1 << 26),
+    "cycle_budget": (1, 1 << 16), "delay_bits": (1, 16),
+}
 
 
 class ProfileError(Exception):
@@ -107,13 +120,16 @@ def _validate(p: Profile, where: str) -> None:
         v = getattr(p, k)
         if not isinstance(v, int) or isinstance(v, bool) or v <= 0:
             raise bad(k, f"expected a positive integer, got {v!r}")
+        lo, hi = RANGES[k]
+        if not lo <= v <= hi:
+            raise bad(k, f"{v:,} is outside the {lo:,} .. {hi:,} ucc supports"
+                         + (" (Loihi's delays are 6 bits)" if k == "delay_bits" else ""))
     if p.accumulator not in ("saturate", "wrap"):
         raise bad("accumulator", f"expected 'saturate' or 'wrap', got {p.accumulator!r}")
-    if p.delay_bits > 16:
-        raise bad("delay_bits", f"ucc supports delay widths up to 16 bits (Loihi's are 6), "
-                                f"got {p.delay_bits}")
-    if p.state_bits > 32 or p.payload_bits > 32:
-        raise bad("state_bits", "ucc supports state and payload widths up to 32 bits")
+    for k in ("weight_bits", "tag_bits", "trace_bits"):
+        if getattr(p, k) > p.state_bits:
+            raise bad(k, f"may not be wider than the state ({p.state_bits} bits)")
+
     if p.registers > (1 << p.reg_bits):
         raise bad("registers", f"{p.registers} registers do not fit a {p.reg_bits}-bit field")
     if p.input_ports > (1 << p.port_bits) or p.output_ports > (1 << p.port_bits):
@@ -123,6 +139,9 @@ def _validate(p: Profile, where: str) -> None:
                                    f"{p.addr_bits} address bits")
     if p.imm_bits > p.state_bits or p.wide_imm_bits > p.state_bits:
         raise bad("imm_bits", "immediates may not be wider than the state")
+    if p.shift_bits > p.state_bits.bit_length():
+        raise bad("shift_bits", f"shift amounts up to {(1 << p.shift_bits) - 1} exceed the "
+                                f"{p.state_bits}-bit state")
 
 
 def builtin_profiles() -> list[str]:

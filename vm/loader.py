@@ -14,6 +14,7 @@ from ucc import cache as load_cache
 from ucc.backend import objfile
 from ucc.diag import (Diagnostic, DiagnosticError, Span, did_you_mean, did_you_mean_file,
                       error)
+from ucc.files import FileTooLarge, read_regular
 from ucc.profile import Profile, ProfileError, load_profile
 
 from . import initexpr
@@ -24,6 +25,8 @@ from .semantics import decay_multiplier
 from .spec import (Connection, Gating, Init, Inject, Learning, Network, Population,
                    SpikeTrace)
 from .yamlnode import Y, compose
+
+MAX_NETWORK_BYTES = 50 << 20
 
 TOP_KEYS = ("profile", "populations", "connections", "gating", "probes", "inject",
             "steps", "seed", "agents", "policy", "description")
@@ -43,7 +46,10 @@ def load_network(path: str | Path, profile: Profile | None = None,
     path = Path(path)
     file = str(path)
     try:
-        raw = path.read_bytes()
+        raw = read_regular(path, MAX_NETWORK_BYTES)
+    except FileTooLarge:
+        raise error("E1100", f"{file}: larger than {MAX_NETWORK_BYTES >> 20} MB: not a "
+                             f"network file") from None
     except FileNotFoundError:
         raise error("E1100", f"{file}: no such network file", None,
                     did_you_mean_file(file)) from None

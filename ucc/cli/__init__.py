@@ -138,11 +138,12 @@ def _os_message(e: OSError) -> str:
 def read_source(path: str) -> str:
     """Read a source file, reporting a missing/unreadable file or directory as E0910."""
     from ..diag import SOURCES
+    from ..files import FileTooLarge, read_regular
     try:
-        size = Path(path).stat().st_size
-        if size > MAX_READ_BYTES:
-            raise fail("E0910", f"{path}: {size} bytes is too large for a source file")
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_regular(path, MAX_READ_BYTES).decode("utf-8")
+    except FileTooLarge:
+        raise fail("E0910", f"{path}: larger than {MAX_READ_BYTES:,} bytes: too large for "
+                            f"a source file") from None
     except IsADirectoryError:
         raise fail("E0910", f"{path}: is a directory, not a source file") from None
     except FileNotFoundError:

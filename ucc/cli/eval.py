@@ -49,6 +49,10 @@ def load_policy(path: str):
     except RecursionError:
         raise UserError([Diagnostic("error", "E0920",
                                     f"{path}: JSON nested too deeply")]) from None
+    except ValueError as e:                         # an integer of thousands of digits
+        raise UserError([Diagnostic("error", "E0920",
+                                    f"{path}: not a policy (an integer of thousands of "
+                                    f"digits: {str(e)[:60]})")]) from None
     try:
         policy = validate(d, path)
         from ..discretization import of_policy

@@ -254,20 +254,15 @@ MAX_SCORE = 100_000           # a mean score above any episode cap ucc judges wi
 
 
 def read_input(path: Path, what: str, cap: int) -> bytes:
-    """The bytes of a regular file of at most ``cap`` bytes (a FIFO, device or folder
-    is refused without being opened for reading)."""
-    import stat as st
+    """The bytes of a regular file of at most ``cap`` bytes (ucc.files)."""
+    from ucc.files import FileTooLarge, read_regular
     try:
-        mode = os.stat(path).st_mode
+        return read_regular(path, cap)
+    except FileTooLarge:
+        raise ExperimentError(f"{path}: the {what} is larger than {cap:,} bytes") from None
     except OSError as e:
-        raise ExperimentError(f"{path}: cannot read the {what} ({e.strerror})") from None
-    if not st.S_ISREG(mode):
-        raise ExperimentError(f"{path}: the {what} is not a regular file")
-    with open(path, "rb") as f:
-        data = f.read(cap + 1)
-    if len(data) > cap:
-        raise ExperimentError(f"{path}: the {what} is larger than {cap:,} bytes")
-    return data
+        raise ExperimentError(f"{path}: cannot read the {what} ({e.strerror or e})") \
+            from None
 
 
 def _integer(text: str, lo: int, hi: int) -> int:
@@ -434,7 +429,8 @@ def _check_record(out: Path, params: Params, fingerprint: dict | None) -> list[d
     csv_path = out / "agents.csv"
     if meta_path.exists():
         try:
-            have = json.loads(meta_path.read_text(encoding="utf-8"))
+            have = json.loads(read_input(meta_path, "experiment record", 1 << 20)
+                              .decode("utf-8"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
             raise ExperimentError(f"{meta_path}: unreadable ({e})") from None
         if not isinstance(have, dict):

@@ -17,6 +17,7 @@ from ..check.reachability import check_reachability
 from ..check.names import check_unexpanded_fn
 from ..check.unsupported import check_module
 from ..diag import SOURCES, Diagnostic, DiagnosticError, Span
+from ..files import FileTooLarge, read_regular
 from ..ir import Label, LoweredProgram, MInstr
 from ..isa.kernels import Scalar
 from ..isa.table import BY_NAME, MNEMONICS
@@ -98,8 +99,9 @@ class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
                     source: str | None = None) -> str:
         if source is None:
             try:
-                with open(path, "rb") as f:
-                    data = f.read(MAX_SOURCE_BYTES + 1)
+                data = read_regular(path, MAX_SOURCE_BYTES)
+            except FileTooLarge:
+                data = b" " * (MAX_SOURCE_BYTES + 1)       # reported just below
             except (OSError, ValueError) as e:
                 code = "E0601" if span is not None else "E0100"
                 reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
