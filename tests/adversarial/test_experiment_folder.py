@@ -15,7 +15,7 @@ from click.testing import CliRunner
 from ucc.cli import main
 from ucc.diag import DiagnosticError, error
 from ucc.experiment import runner
-from ucc.experiment.runner import COLUMNS, ExperimentError, read_rows
+from ucc.experiment.runner import COLUMNS, read_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--agents", "2", "--budgets", "200,400", "--trials", "3", "--workers", "1",
