@@ -10,14 +10,11 @@ from hypothesis import strategies as st
 
 from ucc.diag import DiagnosticError, render
 from ucc.frontend import compile_file, lower_file
-from ucc.isa.table import MNEMONICS
 from ucc.profile import default_profile
+from tests.support.fuzz import PRELUDE, SEEDS, TOKENS
 
 P = default_profile()
 ROOT = Path(__file__).resolve().parents[2]
-SEEDS = [p.read_text(encoding="utf-8", errors="replace")
-         for p in sorted((ROOT / "tests" / "cases").glob("ok_*.uc")) +
-         sorted((ROOT / "programs").rglob("*.uc"))]
 HOST = str(ROOT / "tests" / "cases" / "_fuzz_host.uc")   # never written: source= is given
 FAST = settings(max_examples=120, deadline=None,
                 suppress_health_check=list(HealthCheck))
@@ -36,18 +33,6 @@ def check(text: str, assemble: bool = False) -> None:
             render(d)
 
 
-TOKENS = (["neuron", "in", "out", "state", "param", "const", "inline", "fn", "let", "if",
-           "else", "return", "include", "end", "x", "y", "r0", "r15", "r99", "p", "o",
-           "fx", "send", "trace", "mulshr", "recip12", "clamp", "0", "1", "-1", "0x7f",
-           "99999999", "9.8", "1e5", "0b12", "\"lib/fixed.uc\"", "\"nope.uc\"", "i24",
-           "include <fixed.uc>\n", "include \"inc/helpers.uc\"\n",
-           "include \"inc/has_state.uc\"\n", "include \"a\x00\"", "include \"\"",
-           "twice", "div12", "sin12",
-           "u3", "..", ":", "=", "==", "(", ")", "{", "}", ",", ";", "\n", "\n", "\n",
-           "+", "-", "*", "/", "%", "<<", ">>", "&", "|", "^", "~", "!", "&&", "||", "<",
-           ">", "<=", ">=", "!=", "lbl", "lbl:", "//c", "/*", "*/", " ", "\t", "$", "\x00"]
-          + list(MNEMONICS))
-PRELUDE = "in p\nout o\nstate x: i24 = 0\nstate y: 0..100 = 1\nparam k: i24 = 2\n"
 
 
 @FAST

@@ -43,6 +43,7 @@ if TYPE_CHECKING:                                     # pragma: no cover
 COMMANDS: dict[str, str] = {
     "compile": "ucc.cli.compile:compile",
     "lint": "ucc.cli.lint:lint",
+    "fmt": "ucc.cli.fmt:fmt",
     "disasm": "ucc.cli.disasm:disasm",
     "new": "ucc.cli.new:new",
     "isa": "ucc.cli.isa:isa",
@@ -135,14 +136,16 @@ def _os_message(e: OSError) -> str:
     return f"{e.filename}: {what}" if e.filename else what
 
 
-def read_source(path: str) -> str:
-    """Read a source file, reporting a missing/unreadable file or directory as E0910."""
+def read_source(path: str, keep_line_ends: bool = False) -> str:
+    """Read a source file, reporting a missing/unreadable file or directory as E0910.
+    Line ends become ``\n`` unless ``keep_line_ends``."""
     from ..diag import SOURCES
     try:
         size = Path(path).stat().st_size
         if size > MAX_READ_BYTES:
             raise fail("E0910", f"{path}: {size} bytes is too large for a source file")
-        text = Path(path).read_text(encoding="utf-8")
+        with open(path, encoding="utf-8", newline="" if keep_line_ends else None) as f:
+            text = f.read()
     except IsADirectoryError:
         raise fail("E0910", f"{path}: is a directory, not a source file") from None
     except FileNotFoundError:

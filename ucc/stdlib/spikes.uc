@@ -15,4 +15,3 @@ include <xorshift.uc>
 inline fn bernoulli(r, p) {
     return zext(r, 23) < p
 }
-

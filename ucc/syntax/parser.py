@@ -115,6 +115,47 @@ def _parser() -> Lark:
     return _PARSER
 
 
+_LEXER: Lark | None = None
+
+
+def _lexer() -> Lark:
+    """The grammar without the post-lexer: for :func:`lex` (the parser's own instance
+    would pass its tokens through :class:`PostLex`)."""
+    global _LEXER
+    if _LEXER is None:
+        _LEXER = Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="basic",
+                      cache=True)
+    return _LEXER
+
+
+IGNORED = ("COMMENT", "BLOCK_COMMENT")     # the terminals the parser skips, besides spaces
+
+
+def lex(text: str) -> list[Token]:
+    """Every token of ``text``, as the grammar's lexer makes them before the post-lexer:
+    comments (:data:`IGNORED`) and every newline (``_NL``) included, spaces left out,
+    a name before ``(`` still a ``NAME``.  For tools that keep what the parser skips
+    (``ucc fmt``, the editors' highlighters).  Text that :func:`parse` reports as E0102
+    raises lark's ``UnexpectedCharacters`` here."""
+    keep = {t.name for t in _lexer().terminals if not t.name.startswith("__")}
+    return [t for t in _lexer().lex(text, dont_ignore=True) if t.type in keep]
+
+
+def rule_symbols() -> dict[str, set[str]]:
+    """rule name -> the names of the terminals and rules its expansions use."""
+    out: dict[str, set[str]] = {}
+    for r in _lexer().rules:
+        out.setdefault(r.origin.name, set()).update(s.name for s in r.expansion)
+    return out
+
+
+def terminal_patterns() -> dict[str, str]:
+    """name -> the Python regular expression of every named terminal of the grammar
+    (string terminals escaped), in the grammar's order."""
+    return {t.name: t.pattern.to_regexp() for t in _lexer().terminals
+            if not t.name.startswith("__")}
+
+
 def _tok_span(path: str, tok: Token) -> Span:
     line = tok.line or 1
     col = tok.column or 1
