@@ -28,7 +28,7 @@ def words(path: str, text: str) -> list[int] | None:
 
 
 def comments(text: str) -> list[str]:
-    return [str(t) for t in lex(text) if t.type in IGNORED]
+    return [str(t).rstrip() for t in lex(text) if t.type in IGNORED]
 
 
 @pytest.mark.parametrize("path", SHIPPED + CASES)

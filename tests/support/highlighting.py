@@ -5,7 +5,6 @@ highlighters with.  Names that are none of these (user names, registers, types) 
 left out: a highlighter may colour them as it likes."""
 from __future__ import annotations
 
-import dataclasses
 import re
 from pathlib import Path
 
@@ -23,21 +22,13 @@ _BY_TERMINAL = {"COMMENT": "comment", "BLOCK_COMMENT": "comment", "INT": "number
 def _names(module: A.Module) -> dict[tuple[int, int], str]:
     """(line, column) -> category of the names that are instructions, builtins, labels."""
     out: dict[tuple[int, int], str] = {}
-
-    def walk(node) -> None:
-        if isinstance(node, (list, tuple)):
-            for c in node:
-                walk(c)
-        elif isinstance(node, A.Node):
-            if isinstance(node, A.Raw):
-                out[(node.mnem_span.line, node.mnem_span.col)] = "instruction"
-            elif isinstance(node, A.Call) and node.name in BUILTIN_FUNCTIONS:
-                out[(node.name_span.line, node.name_span.col)] = "builtin"
-            elif isinstance(node, A.LabelDef):
-                out[(node.span.line, node.span.col)] = "label"
-            for f in dataclasses.fields(node):
-                walk(getattr(node, f.name))
-    walk(module.items)
+    for node in A.walk(module.items):
+        if isinstance(node, A.Raw):
+            out[(node.mnem_span.line, node.mnem_span.col)] = "instruction"
+        elif isinstance(node, A.Call) and node.name in BUILTIN_FUNCTIONS:
+            out[(node.name_span.line, node.name_span.col)] = "builtin"
+        elif isinstance(node, A.LabelDef):
+            out[(node.span.line, node.span.col)] = "label"
     return out
 
 

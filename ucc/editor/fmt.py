@@ -15,7 +15,7 @@ break of the source stays, so a formatted program compiles to the same words.  R
   of the comment that ends the line above (it continues that comment and stays);
 * the gap after the first word of a line (``in  gate``, ``bz   t0, skip``) is kept when
   it is wider than one space, so columns aligned by hand stay aligned;
-* no trailing spaces, at most one blank line in a row, none at the start or the end,
+* no trailing spaces (in a line comment neither), at most one blank line in a row, none at the start or the end,
   one newline at the end; ``\\r\\n`` becomes ``\\n``.
 
 :func:`format_source` checks its own result: the formatted text must lex to the same
@@ -49,19 +49,8 @@ def normalize(text: str) -> str:
 
 def unary_positions(module: A.Module) -> set[tuple[int, int]]:
     """(line, column) of every unary operator of the module."""
-    found: set[tuple[int, int]] = set()
-
-    def walk(node) -> None:
-        if isinstance(node, (list, tuple)):
-            for c in node:
-                walk(c)
-        elif isinstance(node, A.Node):
-            if isinstance(node, A.Unary):
-                found.add((node.op_span.line, node.op_span.col))
-            for f in dataclasses.fields(node):
-                walk(getattr(node, f.name))
-    walk(module.items)
-    return found
+    return {(n.op_span.line, n.op_span.col) for n in A.walk(module.items)
+            if isinstance(n, A.Unary)}
 
 
 @dataclasses.dataclass
@@ -133,7 +122,7 @@ class _Layout:
                     out += " "
                 else:
                     out += self.space_between(prev, tok)
-            out += str(tok.value)
+            out += _text(tok)
             self.track(tok, toks[i + 1:], out, line_indent)
         self.lines.append(out.rstrip(" "))
 
@@ -197,6 +186,11 @@ def format_source(text: str, path: str = "<stdin>") -> str:
     return result
 
 
+def _text(tok: Token) -> str:
+    """A token as written out: a line comment without the spaces that end it."""
+    return str(tok.value).rstrip() if tok.type == "COMMENT" else str(tok.value)
+
+
 def _signature(text: str) -> list[tuple[str, str]]:
     """The tokens as the parser and the comments' readers see them: a run of newlines
     is one, none at the start or the end."""
@@ -204,7 +198,7 @@ def _signature(text: str) -> list[tuple[str, str]]:
     for t in lex(text):
         if t.type == "_NL" and (not out or out[-1][0] == "_NL"):
             continue
-        out.append((t.type, str(t.value)))
+        out.append((t.type, _text(t)))
     while out and out[-1][0] == "_NL":
         out.pop()
     return out

@@ -2,8 +2,9 @@
 source text it came from; checks and lowering report against these spans."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from fractions import Fraction
+from typing import Iterator
 
 from ..diag import Span
 
@@ -183,3 +184,16 @@ class Module(Node):
     path: str
     items: list[Node] = field(default_factory=list)   # Decl | Stmt, in source order
     text: str = ""
+
+
+def walk(node) -> Iterator[Node]:
+    """Every node in ``node`` (a node, or a list or tuple of them and of other values),
+    depth first, in source order."""
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if isinstance(n, (list, tuple)):
+            stack.extend(reversed(n))
+        elif isinstance(n, Node):
+            yield n
+            stack.extend(reversed([getattr(n, f.name) for f in fields(n)]))
