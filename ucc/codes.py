@@ -104,6 +104,7 @@ CODES: dict[str, Code] = {
         "E0915": "unknown diagnostic code for `ucc explain`",
         "E0916": "a file of the wrong kind for the command",
         "E0917": "unknown template for `ucc new --from`",
+        "E0918": "a command needs an optional package that is not installed",
         "E0999": "internal error (a bug in ucc: please report it)",
     }),
     **_family("ucc.cli.eval", {

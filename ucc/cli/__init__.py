@@ -44,6 +44,7 @@ COMMANDS: dict[str, str] = {
     "compile": "ucc.cli.compile:compile",
     "lint": "ucc.cli.lint:lint",
     "fmt": "ucc.cli.fmt:fmt",
+    "lsp": "ucc.cli.lsp:lsp",
     "disasm": "ucc.cli.disasm:disasm",
     "new": "ucc.cli.new:new",
     "isa": "ucc.cli.isa:isa",

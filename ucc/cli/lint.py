@@ -16,7 +16,7 @@ from . import (CONTEXT, UserError, chip_option, diag_format_option, emit, fail, 
 def lint_path(path: str, profile: Profile, include_dirs=()) -> list[Diagnostic]:
     """Lint one .uc source (or a .ucx object); problems that stop compilation (or
     loading) come back as errors, so one bad file does not hide the others."""
-    from ..lint import lint_object, lint_program
+    from ..lint import lint_object, lint_source
     from .kinds import expect_kind, file_kind
     try:
         expect_kind(path, "lint", ("source", "object", "network"))
@@ -25,12 +25,7 @@ def lint_path(path: str, profile: Profile, include_dirs=()) -> list[Diagnostic]:
             if Path(path).is_dir():
                 raise fail("E0910", f"{path}: is a directory, not an object file")
             return lint_object(load(path), profile, path)
-        source = read_source(path)
-        from ..backend.assemble import assemble
-        from ..frontend import lower_file
-        prog = lower_file(path, profile, source=source, include_dirs=include_dirs)
-        assemble(prog, profile)
-        return lint_program(prog, profile)
+        return lint_source(path, profile, read_source(path), include_dirs)
     except (DiagnosticError, UserError) as e:
         return e.diagnostics
 

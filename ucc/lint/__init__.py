@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import re
 
-from ..diag import SOURCES, Diagnostic
+from ..diag import SOURCES, Diagnostic, DiagnosticError
 from ..ir import LoweredProgram
 from ..profile import Profile
 from . import cycles, mixing, overflow, sends, shifts, uninit, unused
@@ -49,4 +49,19 @@ def lint_object(obj, profile: Profile, where: str = "<object>") -> list[Diagnost
     return lint_unit(from_object(obj, profile, where))
 
 
-__all__ = ["CHECKS", "CODES", "lint_program", "lint_object", "lint_unit", "Unit"]
+def lint_source(path: str, profile: Profile, source: str | None = None,
+                include_dirs=()) -> list[Diagnostic]:
+    """Compile a .uc source (``source``, else the file ``path``) and lint it: its
+    warnings, or the errors that stop it compiling."""
+    from ..backend.assemble import assemble
+    from ..frontend import lower_file
+    try:
+        prog = lower_file(path, profile, source=source, include_dirs=include_dirs)
+        assemble(prog, profile)
+    except DiagnosticError as e:
+        return e.diagnostics
+    return lint_program(prog, profile)
+
+
+__all__ = ["CHECKS", "CODES", "lint_program", "lint_object", "lint_source", "lint_unit",
+           "Unit"]
