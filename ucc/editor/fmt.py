@@ -116,8 +116,8 @@ class _Layout:
                     col = len(out.rsplit("\n", 1)[-1])
                     out += " " * max(tok.column - 1 - col, COMMENT_GAP)
                     self.comment_column = (tok.column, len(out.rsplit("\n", 1)[-1]))
-                elif i == 1 and self.gap_after_first_word(first, tok):
-                    out += self.gap_after_first_word(first, tok)
+                elif i == 1 and (gap := self.gap_after_first_word(first, tok)):
+                    out += gap
                 elif prev.type in IGNORED:
                     out += " "
                 else:
