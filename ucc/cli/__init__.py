@@ -43,6 +43,8 @@ if TYPE_CHECKING:                                     # pragma: no cover
 COMMANDS: dict[str, str] = {
     "compile": "ucc.cli.compile:compile",
     "lint": "ucc.cli.lint:lint",
+    "fmt": "ucc.cli.fmt:fmt",
+    "lsp": "ucc.cli.lsp:lsp",
     "disasm": "ucc.cli.disasm:disasm",
     "new": "ucc.cli.new:new",
     "isa": "ucc.cli.isa:isa",
@@ -135,12 +137,15 @@ def _os_message(e: OSError) -> str:
     return f"{e.filename}: {what}" if e.filename else what
 
 
-def read_source(path: str) -> str:
-    """Read a source file, reporting a missing/unreadable file or directory as E0910."""
+def read_source(path: str, keep_line_ends: bool = False) -> str:
+    """Read a source file, reporting a missing/unreadable file or directory as E0910.
+    Line ends become ``\n`` unless ``keep_line_ends``."""
     from ..diag import SOURCES
     from ..files import FileTooLarge, read_regular
     try:
         text = read_regular(path, MAX_READ_BYTES).decode("utf-8")
+        if not keep_line_ends:                      # as open() in text mode reads it
+            text = text.replace("\r\n", "\n").replace("\r", "\n")
     except FileTooLarge:
         raise fail("E0910", f"{path}: larger than {MAX_READ_BYTES:,} bytes: too large for "
                             f"a source file") from None
