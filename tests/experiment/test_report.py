@@ -146,20 +146,28 @@ def test_best_agent_has_no_degenerate_interval():
 
 
 def test_committed_record_builds_the_documented_table_and_figure(tmp_path):
-    """docs/reproduction.md's tables and Fig. 5 are `ucc report docs/figures`: the
-    committed record still builds them, and the tables in the document are that output."""
+    """docs/reproduction.md's tables and Fig. 5 are `ucc report` of the committed
+    records (the paper grid and the tuned one): the records still build them, the
+    tables in the document are that output, and its table of the measured causes is
+    benchmarks.causes' of the committed cause records."""
     root = Path(__file__).parents[2]
-    md, png = tmp_path / "R.md", tmp_path / "F.png"
-    r = invoke("report", str(root / "docs" / "figures"), "--md", str(md), "--figure", str(png))
-    assert r.exit_code == 0, r.output
-    text = md.read_text(encoding="utf-8")
-    tables = text.split("\n", 2)[2].strip()                 # the legend line is the doc's own
-    assert tables in (root / "docs" / "reproduction.md").read_text(encoding="utf-8")
-    assert all("[" not in c for c in _best_cells(text)) and len(_best_cells(text)) == 22
+    doc = (root / "docs" / "reproduction.md").read_text(encoding="utf-8")
+    for record, rows in (("paper", 22), ("", 22)):
+        md, png = tmp_path / f"R{record}.md", tmp_path / f"F{record}.png"
+        r = invoke("report", str(root / "docs" / "figures" / record), "--md", str(md),
+                   "--figure", str(png))
+        assert r.exit_code == 0, r.output
+        text = md.read_text(encoding="utf-8")
+        tables = text.split("\n", 2)[2].strip()             # the legend line is the doc's own
+        assert tables in doc, record
+        assert all("[" not in c for c in _best_cells(text)) and len(_best_cells(text)) == rows
 
-    import matplotlib.image as mpimg
-    img = mpimg.imread(png)
-    assert img.shape[:2] == (1200, 900) and img[..., :3].std() > 0.05
+        import matplotlib.image as mpimg
+        img = mpimg.imread(png)
+        assert img.shape[:2] == (1200, 900) and img[..., :3].std() > 0.05
+    from benchmarks.causes import CAUSES, RECORDS, table
+    assert all((RECORDS / c.name / "agents.csv").exists() for c in CAUSES)
+    assert table().strip() in doc
 
 
 def test_fisher_exact_and_the_verdict_table():
