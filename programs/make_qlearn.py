@@ -20,6 +20,11 @@ from ucc import discretization as D  # noqa: E402
 FRAC = 12
 LO, HI = -(1 << 23), (1 << 23) - 1
 VARIANTS = {"": {}, "-exact": {"exact": True}, "-fresh": {"fresh": True}}
+# beyond the paper (docs/beyond.md): qlearn-plus.yaml, the exact write with a reward of
+# +-4 (the relay's weight), Q from 0, the update rounded stochastically, and the
+# `narrow` discretization (theta_dot edges over +-0.35 rad/s; chosen on seeds 10000..,
+# not the measurement seeds)
+PLUS = {"reward": 4, "q_init": 0, "stochastic": True}        # with discretization narrow
 # the paper's circuit with one part of its schedule switched, for the measured causes of
 # docs/reproduction.md (paper discretization only): Rc's parameters, or Ra's and As's
 # generator (the standard library's xorshift instead of the LCG)
@@ -58,12 +63,17 @@ def discretization_lines(d: D.Discretization) -> list[str]:
 
 
 def main(out: Path, exact: bool = False, fresh: bool = False,
-         discretization: str = "paper", variant: str = "") -> None:
+         discretization: str = "paper", variant: str = "", plus: dict | None = None) -> None:
     """exact: the output layer writes new Q-values exactly at T8 (qlearn-exact.yaml).
     fresh: Q(s_t, .) is read again at T1, after the previous turn's write, so the update
     starts from the current value (qlearn-fresh.yaml; O_R0 and O_R1 are not needed).
-    variant: a name of SCHEDULE_VARIANTS: Rc's parameters set so."""
+    variant: a name of SCHEDULE_VARIANTS: Rc's parameters set so.
+    plus: the design of qlearn-plus.yaml (PLUS), with the exact write."""
     rate_params = SCHEDULE_VARIANTS.get(variant, {}).get("rate", {})
+    plus = plus or {}
+    reward = plus.get("reward", 8)
+    q_init = plus.get("q_init", -127)
+    stochastic = plus.get("stochastic", False)
     xorshift = SCHEDULE_VARIANTS.get(variant, {}).get("rng") == "xorshift"
     # xorshift's state must not be 0: seeds 1 .. 2^23 - 1
     ra_seed, as_seed = ((f'"(seed * {m} + {c}) % 8388607 + 1"' for m, c in
@@ -72,12 +82,20 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
                          ((40503, 777), (69069, 4242))))
     rng = "_xorshift" if xorshift else ""
     d = D.get(discretization)
+    if "theta_dot_L" in plus:
+        d = d.with_edges(list(d.theta.edges), list(D.tuned_theta_dot_edges(plus["theta_dot_L"])))
     th, om = bins(d.theta), bins(d.theta_dot)
     cells = [(t, o) for t in th for o in om]          # index = bin_theta * 12 + bin_omega
     L = []
     w = L.append
-    name = filename(discretization, variant or ("-fresh" if fresh else "-exact" if exact else ""))
-    if variant == "-eps-last":
+    name = ("qlearn-plus.yaml" if plus else
+            filename(discretization, variant or ("-fresh" if fresh else "-exact" if exact else "")))
+    if plus:
+        w(f"# {name}: beyond the paper (docs/beyond.md): the exact write, a reward of")
+        w(f"# +-{reward} (the relay's weight, not 8: Q-values near {reward} / (1 - gamma) fit the")
+        w(f"# 8-bit weights), Q from {q_init}, the update rounded stochastically")
+        w(f"# (update_stochastic.uc), the '{d.name}' discretization.")
+    elif variant == "-eps-last":
         w(f"# {name}: the paper's circuit with epsilon = alpha computed from the last")
         w("# finished episode's score instead of the current episode's score so far (Rc's")
         w("# from_last; docs/reproduction.md).")
@@ -107,7 +125,8 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
       + (", fresh read)" if fresh else ", exact write)" if exact else
          ", epsilon from the last episode)" if variant == "-eps-last" else
          ", no early stop)" if variant == "-no-stop" else
-         ", xorshift exploration)" if variant == "-xorshift" else ")"))
+         ", xorshift exploration)" if variant == "-xorshift" else
+         ", beyond the paper)" if plus else ")"))
     w("steps: 450000                    # 50,000 turns of the nine-step loop (the paper's peak)")
     w("seed: 1")
     w("")
@@ -134,7 +153,10 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
         ("Ot", "relay.uc", 2, {"params": {"order": 0}}),
         ("A0", "relay.uc", 1, {"params": {"order": 0}}),      # alpha_0
         ("A1", "relay.uc", 1, {"params": {"order": 0}}),      # alpha_1
-        ("Up", "update.uc", 2, {"params": {"me": flow([-1, 1])}}),
+        ("Up", "update_stochastic.uc" if stochastic else "update.uc", 2,
+         {"params": {"me": flow([-1, 1])}} | ({"init": {"seed": '"(seed * 2246822519 + i * '
+                                                        '3266489917) % 8388607 + 1"'}}
+                                              if stochastic else {})),
         ("Wu", "weight_trace.uc", 2, {"params": {"me": flow([-1, 1])}
                                       | ({"exact": 1} if exact else {})}),
     ]
@@ -213,7 +235,8 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
     w("    from: Ip.s")
     w("    to: Op.q                       # lint: allow W1602: Ip is one-hot: q is one weight")
     w("    type: dense")
-    w("    weight: -127                   # Table II: Q initialised to -127")
+    w(f"    weight: {q_init}" + ("                   # Table II: Q initialised to -127"
+                              if q_init == -127 else ""))
     w("    learning:")
     w("      rule: [\"dt = 2*u0*y1 - u0*t\", \"dw = 2^-1*x0*t\"]")
     w("      rounding: nearest")
@@ -228,7 +251,7 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
         conn("Op.qout", "Ot.value", "one_to_one", 1)     # T1: the fresh Q(s_t, .)
     else:
         conn("Op.qout", "OR0.value", "one_to_one", 1)
-    conn("Rw1.held_out", "Tg.reward", "dense", 8)
+    conn("Rw1.held_out", "Tg.reward", "dense", reward)
     conn("Ra.action", "As.override", "dense", 1)
     conn("A0.held_out", "A1.value", "dense", 1)
     w("  # T3: the action to A_R and A_t; TD target, alpha, a_t and Q(s_t, a) to Up")
@@ -360,9 +383,10 @@ def infer(out: Path, discretization: str = "paper") -> None:
 
 if __name__ == "__main__":
     here = Path(__file__).parent
-    for disc in D.NAMES:
+    for disc in ("paper", "tuned"):           # the circuit's families (narrow: plus only)
         for variant, kw in VARIANTS.items():
             main(here / filename(disc, variant), discretization=disc, **kw)
         infer(here / filename(disc, "-infer"), discretization=disc)
     for variant in SCHEDULE_VARIANTS:
         main(here / filename("paper", variant), variant=variant)
+    main(here / "qlearn-plus.yaml", exact=True, discretization="narrow", plus=PLUS)

@@ -60,6 +60,20 @@ def test_unclamped_float_exceeds_chip_range():
     assert max(r.q[0] + r.q[1]) > 126
 
 
+def test_stochastic_rounding_is_seeded_and_climbs_out_of_the_dead_zone():
+    """int_round="stochastic": U rounds up with the probability of its fraction, from a
+    generator seeded by the agent's seed.  With a reward of 1 a safe step's update is
+    below 1/2 while Q is near its start, so nearest rounding leaves far more of the
+    table at its start than stochastic rounding does."""
+    kw = dict(updates=20_000, reward=1, q_init=0, clamp=True, fixed_cartpole=True, lcg=True)
+    near = train(Config(int_round="nearest", **kw), 4)
+    stoch = train(Config(int_round="stochastic", **kw), 4)
+    assert stoch.q == train(Config(int_round="stochastic", **kw), 4).q
+    moved = [sum(v != 0 for v in r.q[0] + r.q[1]) for r in (near, stoch)]
+    assert moved[1] > moved[0], moved
+    assert max(stoch.q[0] + stoch.q[1]) > max(near.q[0] + near.q[1])
+
+
 def test_floor_rounding_differs_from_nearest():
     a = train(Config(updates=5000, int_round="floor"), 2)
     b = train(Config(updates=5000, int_round="nearest"), 2)

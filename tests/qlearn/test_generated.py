@@ -19,6 +19,8 @@ def test_networks_are_current(tmp_path):
     for variant in mod.SCHEDULE_VARIANTS:
         names.append(mod.filename("paper", variant))
         mod.main(tmp_path / names[-1], variant=variant)
+    names.append("qlearn-plus.yaml")
+    mod.main(tmp_path / names[-1], exact=True, discretization="narrow", plus=mod.PLUS)
     assert names[:4] == ["qlearn.yaml", "qlearn-exact.yaml", "qlearn-fresh.yaml",
                          "qlearn-infer.yaml"]
     assert sorted(names) == sorted(p.name for p in PROGRAMS.glob("qlearn*.yaml"))

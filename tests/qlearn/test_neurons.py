@@ -53,6 +53,32 @@ def test_update_is_alpha_times_error_over_8_rounded_to_nearest():
     assert np.all(got[small] == 0)
 
 
+def test_stochastic_update_rounds_up_with_the_probability_of_its_fraction():
+    """update_stochastic.uc (qlearn-plus.yaml): U is floor or ceil of alpha * TD / 8,
+    ceil with the probability of the fraction, so its mean is alpha * TD / 8 however
+    small (nearest rounding's dead zone |U| < 1/2 moves nothing)."""
+    n, steps = 400, 50
+    alpha = np.full(n, 410)                          # 0.1 in Q12
+    target = RNG.integers(-20, 21, n)
+    qold = RNG.integers(-20, 21, n)
+    nrn = Neuron("update_stochastic.uc", size=n, params={"me": [1] * n},
+                 init={"seed": '"(i * 2654435761 + 7) % 8388607 + 1"'})
+    exact = alpha * (target - qold) / 2 ** 15
+    total = np.zeros(n)
+    for _ in range(steps):
+        got = nrn.step(gate=1, alpha=row(alpha), target=row(target), qold=row(qold),
+                       action=1)["du"][0]
+        assert np.all((got == np.floor(exact)) | (got == np.ceil(exact)))
+        total += got
+    # the mean over agents and steps of U - exact: unbiased within 4 standard errors
+    err = (total / steps - exact)
+    assert abs(err.mean()) < 4 * 0.5 / np.sqrt(n * steps)
+    assert np.any(total != 0) and np.all(np.abs(exact) < 0.5)   # all in the dead zone
+    idle = nrn.step(gate=1, alpha=row(alpha), target=row(target), qold=row(qold),
+                    action=-1)["du"][0]
+    assert not idle.any()                            # the other action's neuron: 0
+
+
 def _trace_oracle(v0, v1, qold, me):
     n0 = min(max(v0, -127), 126)
     n1 = min(max(v1, -127), 126)

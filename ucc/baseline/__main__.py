@@ -38,7 +38,7 @@ def _add_switches(ap):
     ap.add_argument("--no-div8", dest="div8", action="store_false",
                     help="plain alpha instead of alpha/8")
     ap.add_argument("--clamp", action="store_true")
-    ap.add_argument("--int-round", choices=["nearest", "floor"], default=None)
+    ap.add_argument("--int-round", choices=["nearest", "floor", "stochastic"], default=None)
     ap.add_argument("--fixed-cartpole", action="store_true")
     ap.add_argument("--lcg", action="store_true")
     ap.add_argument("--no-early-stop", dest="early_stop", action="store_false",

@@ -21,9 +21,11 @@ docs/baseline.md for why the CPU baseline has the /8):
                     default, ``div8=False`` is plain Watkins Q-learning with alpha)
 ``clamp``           Q clamped to [-127, 126]; if both actions' Q of the state end at
                     126, the updated one stays 126 and the other becomes 125
-``int_round``       None, "nearest" or "floor": integer Q; alpha in Q12
-                    (round(alpha*4096)), gamma in Q12 (4055); every product is
-                    shifted back with the chosen rounding
+``int_round``       None, "nearest", "floor" or "stochastic": integer Q; alpha in Q12
+                    (round(alpha*4096)), gamma in Q12 (round(gamma*4096): 4055); every
+                    product is shifted back with the chosen rounding ("stochastic": the
+                    update U rounds up with the probability of its fraction, from a
+                    generator of its own; gamma * max Q to nearest)
 ``fixed_cartpole``  train in the integer CartPole of ucc.fixedpoint.cartpole
 ``lcg``             the cc65 LCG (23-bit) for exploration, ties and resets instead of
                     numpy's PCG64 generator
@@ -97,8 +99,8 @@ def rate(score: int) -> float:
 
 Q12 = 4096
 EPSILON_SCORES = ("running", "last")
+INT_ROUNDS = ("nearest", "floor", "stochastic")
 RESETS = ("gym", "chip")
-GAMMA_Q12 = round(0.99 * Q12)   # 4055 = 0.989990...
 
 
 @dataclass
@@ -265,20 +267,29 @@ def train(cfg: Config, seed: int) -> Result:
     state = bins.state
     n_states = bins.theta.n * bins.theta_dot.n
     integer = cfg.int_round is not None
-    if integer and cfg.int_round not in ("nearest", "floor"):
-        raise ValueError(f"int_round must be None, 'nearest' or 'floor', not {cfg.int_round!r}")
+    if integer and cfg.int_round not in INT_ROUNDS:
+        raise ValueError(f"int_round must be None or one of {', '.join(INT_ROUNDS)}, not "
+                         f"{cfg.int_round!r}")
     q0 = [int(cfg.q_init) if integer else float(cfg.q_init)] * n_states
     Q = [list(q0), list(q0)]
     R = cfg.reward
     gamma = cfg.gamma
     rates = rate_table(cfg)
     alpha_q = [round(r * Q12) for r in rates]
+    gamma_q12 = round(cfg.gamma * Q12)           # 4055 for the paper's 0.99
     u_shift = 12 + (3 if cfg.div8 else 0)
-    nearest = cfg.int_round == "nearest"
+    stochastic = cfg.int_round == "stochastic"
+    nearest = cfg.int_round == "nearest" or stochastic      # gamma * max Q: to nearest
     clamp = cfg.clamp
+    import random
+    round_bits = random.Random(seed * 2 + 1).getrandbits      # the update's rounding
 
     def rnd(v, n):
         return (v + (1 << (n - 1))) >> n if nearest else v >> n
+
+    def rnd_update(v, n):
+        """U's rounding: stochastic (up with probability frac(v / 2^n)) or rnd."""
+        return (v + round_bits(n)) >> n if stochastic else rnd(v, n)
 
     def uniform():
         return ex_lcg.next() / LCG_M if ex_lcg is not None else rng.random()
@@ -330,8 +341,8 @@ def train(cfg: Config, seed: int) -> Result:
                 target = r
             else:
                 m = Q[0][s2] if Q[0][s2] >= Q[1][s2] else Q[1][s2]
-                target = r + rnd(GAMMA_Q12 * m, 12)
-            new = q_sa + rnd(alpha_q[k] * (target - q_sa), u_shift)
+                target = r + rnd(gamma_q12 * m, 12)
+            new = q_sa + rnd_update(alpha_q[k] * (target - q_sa), u_shift)
         else:
             if term:
                 target = r

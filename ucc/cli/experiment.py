@@ -45,7 +45,8 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
 @click.option("--seed", type=int, default=0, show_default=True, help="First seed S.")
 @click.option("--trials", type=int, default=100, show_default=True,
               help="Greedy evaluation episodes per agent in CartPole-v0.")
-@click.option("--discretization", type=click.Choice(["paper", "tuned"]), default="paper",
+@click.option("--discretization", type=click.Choice(["paper", "tuned", "narrow"]),
+              default="paper",
               show_default=True,
               help="The state bucketing of both platforms (docs/baseline.md): the paper's "
                    "source's round() bins, or the edges tuned on the float baseline.")

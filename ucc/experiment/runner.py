@@ -24,7 +24,8 @@ from pathlib import Path
 
 PLATFORMS = ("vm", "cpu")
 # the VM network of each discretization (ucc.discretization; programs/make_qlearn.py)
-NETWORKS = {"paper": "programs/qlearn.yaml", "tuned": "programs/qlearn-tuned.yaml"}
+NETWORKS = {"paper": "programs/qlearn.yaml", "tuned": "programs/qlearn-tuned.yaml",
+            "narrow": "programs/qlearn-plus.yaml"}
 EVAL_SEED_BASE = 1_000_000
 SEEDINGS = ("paired", "independent")
 MAX_BUDGETS = 1000           # budgets in one grid
@@ -32,7 +33,7 @@ MAX_BUDGET = 10 ** 9         # weight updates of one agent
 MAX_AGENTS = 1_000_000       # agents per platform and budget
 MAX_WORKERS_PER_CORE = 4
 # the CPU baseline's switches ``--cpu KEY=VALUE`` may set (ucc.baseline.qlearn.Config)
-CPU_SWITCHES = {"div8": "bool", "clamp": "bool", "int_round": ("none", "nearest", "floor"),
+CPU_SWITCHES = {"div8": "bool", "clamp": "bool", "int_round": ("none", "nearest", "floor", "stochastic"),
                 "fixed_cartpole": "bool", "lcg": "bool",
                 "epsilon_score": ("running", "last"), "early_stop": "bool",
                 "resets": ("gym", "chip")}
