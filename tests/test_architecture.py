@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 COMPILER = ("ucc.syntax", "ucc.lower", "ucc.isa", "ucc.check", "ucc.lint", "ucc.analysis",
             "ucc.backend", "ucc.ir", "ucc.profile", "ucc.diag", "ucc.frontend",
             "ucc.atomic", "ucc.cache", "ucc.paths", "ucc.docgen", "ucc.starter", "ucc.codes",
-            "ucc.policyfile", "ucc.library")
+            "ucc.policyfile", "ucc.library", "ucc.builtin")
 VM = ("vm",)
 APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment", "ucc.mapping",
         "ucc.discretization")

@@ -176,9 +176,21 @@ def render(d: Diagnostic, sources: SourceCache = SOURCES) -> str:
     return "\n".join(out)
 
 
+# the version of the JSON document of ``--format json`` (docs/diagnostics.md, "JSON
+# output"): raised when a field changes meaning or goes away, not when one is added
+JSON_VERSION = 1
+
+
+def json_document(diags: Iterable[Diagnostic]) -> dict:
+    """``{"version": 1, "diagnostics": [...]}``: each diagnostic's severity, code,
+    message, span (file, line, col, end_line, end_col; or null) and notes."""
+    return {"version": JSON_VERSION, "diagnostics": [d.to_dict() for d in diags]}
+
+
 def render_all(diags: Iterable[Diagnostic], fmt: str = "text",
                sources: SourceCache = SOURCES) -> str:
+    """Diagnostics as text (each with its source line), or as the JSON document."""
     diags = list(diags)
     if fmt == "json":
-        return json.dumps([d.to_dict() for d in diags], indent=2)
+        return json.dumps(json_document(diags), indent=2)
     return "\n".join(render(d, sources) for d in diags)

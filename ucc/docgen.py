@@ -11,8 +11,14 @@ from .isa.encoding import field_width, layout, operand_range
 from .isa.table import GROUPS, INSTRUCTIONS, Instr
 from .profile import Profile, default_profile
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-ISA_MD = REPO_ROOT / "docs" / "isa.md"
+
+
+def isa_md() -> Path:
+    """docs/isa.md: the checkout's, or the copy shipped in an installed package
+    (ucc.builtin)."""
+    from .builtin import doc_path
+    return doc_path("isa.md")
+
 
 KIND_DOC = {
     "rd": "destination register",
@@ -148,8 +154,8 @@ def generate(p: Profile | None = None) -> str:
     return "\n".join(out)
 
 
-def is_stale(path: Path = ISA_MD, p: Profile | None = None) -> bool:
+def is_stale(path: Path | None = None, p: Profile | None = None) -> bool:
     try:
-        return path.read_text(encoding="utf-8") != generate(p)
+        return (path or isa_md()).read_text(encoding="utf-8") != generate(p)
     except OSError:
         return True

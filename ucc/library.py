@@ -16,22 +16,16 @@ import os
 import re
 from importlib.resources import files
 
+from .paths import shown
+
 ENV = "UCC_PATH"
 TEMPLATES = "templates"
 
 
 def library_dir() -> str:
-    """The folder of the library's includable files: relative to the working directory
-    when it is below it (in a checkout, paths in diagnostics and listings read
-    ``ucc/stdlib/fixed.uc``), else absolute."""
-    d = os.path.abspath(str(files("ucc") / "stdlib"))
-    try:
-        here = os.getcwd()
-        if os.path.commonpath([d, here]) == here:
-            return os.path.relpath(d, here)
-    except (OSError, ValueError):
-        pass
-    return d
+    """The folder of the library's includable files, as :func:`ucc.paths.shown` writes it
+    (``ucc/stdlib`` in a checkout's root)."""
+    return shown(str(files("ucc") / "stdlib"))
 
 
 def search_path(include_dirs=()) -> list[str]:

@@ -1,4 +1,5 @@
-"""Where ucc keeps its caches, and the spelling of "off" for its switches.
+"""Where ucc keeps its caches, how a folder of ucc's is shown, and the spelling of "off"
+for its switches.
 
 Imports nothing beyond ``os``: the ``ucc`` command's start-up (:mod:`ucc.boot`) uses it
 before anything else is imported, and so do the caches (:mod:`ucc.cache`, the VM's build
@@ -14,3 +15,17 @@ def cache_root() -> str:
     """``$UCC_CACHE``, default ``~/.cache/ucc`` (the root of every cache of ucc)."""
     return os.environ.get("UCC_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
                                                        "ucc")
+
+
+def shown(path: str) -> str:
+    """``path`` relative to the working directory when it lies below it (in a checkout,
+    diagnostics and listings read ``ucc/stdlib/fixed.uc``, ``programs/qlearn.yaml``), else
+    absolute."""
+    d = os.path.abspath(path)
+    try:
+        here = os.getcwd()
+        if os.path.commonpath([d, here]) == here:
+            return os.path.relpath(d, here)
+    except (OSError, ValueError):
+        pass
+    return d

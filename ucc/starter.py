@@ -4,9 +4,9 @@ from __future__ import annotations
 TEMPLATE = '''\
 // {name}.uc: a leaky integrate-and-fire neuron, written by `ucc new {name}`.
 //
-//   ucc compile {name}.uc -f listing     compile and show every word
-//   ucc lint {name}.uc                   warnings a careful author wants
-//   ucc compile {name}.uc -o {name}.ucx  write the object for the VM
+//   ucc compile {name}.uc --emit listing  compile and show every word
+//   ucc lint {name}.uc                    warnings a careful author wants
+//   ucc compile {name}.uc -o {name}.ucx   write the object for the VM
 //
 // The program runs once per time step, from the top to `end`.
 

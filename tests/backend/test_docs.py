@@ -1,10 +1,15 @@
 """docs/isa.md is generated from the ISA table and must not be stale."""
-from ucc.docgen import ISA_MD, generate
+from pathlib import Path
+
+from ucc.docgen import generate, isa_md
 from ucc.isa.table import INSTRUCTIONS
+
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
 def test_isa_md_is_current():
-    assert ISA_MD.read_text(encoding="utf-8") == generate(), \
+    assert isa_md() == DOCS / "isa.md"               # the checkout's, in a checkout
+    assert isa_md().read_text(encoding="utf-8") == generate(), \
         "docs/isa.md is stale: run `ucc isa --write`"
 
 
@@ -26,7 +31,7 @@ def test_isa_md_follows_the_profile():
 
 def test_profile_md_explains_every_key_in_its_section():
     from ucc.profile import default_profile
-    text = (ISA_MD.parent / "profile.md").read_text(encoding="utf-8")
+    text = (DOCS / "profile.md").read_text(encoding="utf-8")
     public, assumed = text.split("## `[assumed]`")
     p = default_profile()
     for key in p.public_keys():

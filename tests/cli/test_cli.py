@@ -82,7 +82,9 @@ def test_bad_chip(obj_file, tmp_path):
 def test_json_diagnostics(tmp_path):
     r = run_cli(["disasm", str(tmp_path / "none.ucx"), "--format", "json"])
     assert r.exit_code == 1
-    recs = json.loads(r.stderr)
+    doc = json.loads(r.stdout)                   # one document, on stdout
+    assert doc["version"] == 1 and r.stderr == ""
+    recs = doc["diagnostics"]
     assert recs[0]["code"] == "E0903" and recs[0]["severity"] == "error"
 
 
@@ -194,7 +196,7 @@ def test_lint_json_and_exit_codes():
     warn = "tests/cli/inputs/warn_lint.uc"
     r = run_cli(["lint", warn, "--format", "json"])
     assert r.exit_code == 0
-    codes = [d["code"] for d in json.loads(r.stdout)]
+    codes = [d["code"] for d in json.loads(r.stdout)["diagnostics"]]
     assert codes == ["W0101", "W0102", "W0401", "W0301", "W0402", "W0601"]
     assert run_cli(["lint", "--werror", warn]).exit_code == 1
     assert run_cli(["lint", "tests/cli/inputs/err_syntax.uc"]).exit_code == 1
@@ -225,12 +227,13 @@ def test_explain():
 
 
 def test_explain_without_the_docs_gives_the_registry_line(monkeypatch, tmp_path):
-    """An installed package has no docs/ beside it: the code's one-line summary."""
-    import ucc.docgen
+    """A package whose docs cannot be read: the code's one-line summary, and why."""
+    import ucc.builtin
     from ucc.codes import CODES
-    monkeypatch.setattr(ucc.docgen, "REPO_ROOT", tmp_path)
+    monkeypatch.setattr(ucc.builtin, "doc_path", lambda name: tmp_path / name)
     r = run_cli(["explain", "E1401"])
     assert r.exit_code == 0 and r.stdout == f"E1401: {CODES['E1401'].summary}\n"
+    assert "cannot read diagnostics.md" in r.stderr
     assert run_cli(["explain", "W0999"]).exit_code == 1
 
 

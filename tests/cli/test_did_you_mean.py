@@ -220,6 +220,10 @@ DRIVERS = {
     "include-searched-twice": (include_twice, "'fixed.uc'"),
     # files and the command line
     "missing-source": (cli("compile", "TMP/sr.uc"), "'TMP/src.uc'"),
+    "missing-policy-cli": (lambda tmp: (tmp / "policy.json").write_text("{}") and
+                           cli("eval", "TMP/polcy.json")(tmp), "'TMP/policy.json'"),
+    "builtin-network": (cli("run", "qlern"), "'qlearn'"),
+    "builtin-program": (cli("compile", "programs/gat.uc"), "'programs/gate.uc'"),
     "missing-object": (in_tmp(_load_object, "gate.ucx"), "'TMP/gate.ucx'"),
     "missing-policy": (in_tmp(_read_policy, "policy.json"), "'TMP/policy.json'"),
     "missing-profile-name": (in_tmp(_profile_name), "'loihi2'"),

@@ -207,11 +207,13 @@ def test_render_rgb_array():
         assert VMCartPoleEnv().render() is None
 
 
-def test_programs_located_beside_the_package_and_missing_program_error(tmp_path):
+def test_the_builtin_program_and_missing_program_error(tmp_path):
+    """In a checkout the built-in programs are its programs/ folder (an installed
+    package's own copy: .ci/run's wheel check)."""
     from pathlib import Path
     assert default_program() == Path(ucc.__file__).resolve().parent.parent / \
         "programs" / "cartpole.uc"
     assert default_program().is_file()
     with pytest.raises(FileNotFoundError, match="cartpole.uc|nope.uc") as e:
         VMCartPoleEnv(program=tmp_path / "nope.uc")
-    assert "nope.uc" in str(e.value) and "pip install -e" in str(e.value)
+    assert "nope.uc" in str(e.value) and "program=PATH" in str(e.value)

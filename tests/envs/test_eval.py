@@ -114,7 +114,7 @@ def test_missing_file_directory_and_empty_folder(tmp_path, good_policy):
 def test_errors_as_json(tmp_path):
     r = run_cli(["eval", str(tmp_path / "nope.json"), "--format", "json"])
     assert r.exit_code == 1
-    (d,) = json.loads(r.stderr)
+    (d,) = json.loads(r.stdout)["diagnostics"]
     assert d["code"] == "E0910" and "nope.json" in d["message"]
 
 

@@ -60,6 +60,6 @@ def listing(obj: Object, profile: Profile, where: str = "<object>") -> str:
 
 
 def words_text(obj: Object, profile: Profile) -> str:
-    """One word per line in hex (``-f words``), for loaders and diffing."""
+    """One word per line in hex (``--emit words``), for loaders and diffing."""
     width = (profile.word_bits + 3) // 4
     return "".join(f"{w:0{width}x}\n" for w in obj.words)

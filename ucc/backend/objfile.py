@@ -138,11 +138,20 @@ def save(obj: Object, path: str | Path) -> None:
 def load(path: str | Path) -> Object:
     p = Path(path)
     try:
-        data = json.loads(p.read_text(encoding="utf-8"))
+        text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise error("E0903", f"{path}: no such object file", None,
                     did_you_mean_file(path)) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+    except (OSError, UnicodeDecodeError) as e:
+        raise error("E0901", f"{path}: not a ucc object file ({type(e).__name__}: {e})") from None
+    return loads(text, str(path))
+
+
+def loads(text: str, path: str = "<object>") -> Object:
+    """An object from its JSON text (``path``: its name in diagnostics)."""
+    try:
+        data = json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as e:
         raise error("E0901", f"{path}: not a ucc object file ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):
         raise error("E0901", f"{path}: not a ucc object file (top level is not an object)")

@@ -15,8 +15,15 @@ Every code is in the registry :mod:`ucc.codes`.
 
 Adding a command: write a click command in a module here and add
 ``"name": "ucc.cli.module:attr"`` to :data:`COMMANDS`.  The helpers :func:`guarded`,
-:func:`fail`, :func:`load_chip`, :data:`chip_option`, :data:`include_option` and
+:func:`fail`, :func:`load_chip`, :func:`read_source` (and
+:func:`ucc.cli.network.load_net`),
+:data:`chip_option`, :data:`include_option`, :data:`stdin_filename_option` and
 :data:`diag_format_option` are meant for such modules.
+
+Conventions (docs/cli.md): a FILE argument may be ``-`` (stdin; ``--stdin-filename``
+names it); ``--format json`` prints diagnostics as one versioned JSON document on
+stdout; file arguments are ``click.Path`` (so shells complete their names) and
+``--chip`` completes the built-in profiles.
 """
 from __future__ import annotations
 
@@ -53,6 +60,7 @@ COMMANDS: dict[str, str] = {
     "experiment": "ucc.cli.experiment:experiment_cmd",
     "report": "ucc.cli.experiment:report_cmd",
     "render": "ucc.cli.experiment:render_cmd",
+    "list": "ucc.cli.shipped:list_cmd",
 }
 
 MAX_READ_BYTES = 16 << 20      # refuse to slurp huge files (the front end's limit is lower)
@@ -78,11 +86,15 @@ def fail(code: str, message: str, *notes: str) -> UserError:
 
 
 def emit(diags: Iterable[Diagnostic], fmt: str = "text", err: bool = True) -> None:
+    """Print diagnostics: as text on stderr (stdout when ``err`` is False), or as one
+    JSON document (``{"version": 1, "diagnostics": [...]}``, docs/diagnostics.md) on
+    stdout.  Nothing for no diagnostics, except the (empty) document of a caller that
+    always reports (``ucc lint``: ``err=False``)."""
     diags = list(diags)
-    if not diags and fmt != "json":
+    if not diags and (fmt != "json" or err):
         return
     from ..diag import render_all
-    click.echo(render_all(diags, fmt), err=err)
+    click.echo(render_all(diags, fmt), err=err and fmt != "json")
 
 
 def guarded(fn: Callable) -> Callable:
@@ -135,24 +147,62 @@ def _os_message(e: OSError) -> str:
     return f"{e.filename}: {what}" if e.filename else what
 
 
-def read_source(path: str) -> str:
-    """Read a source file, reporting a missing/unreadable file or directory as E0910."""
+STDIN = "-"                    # a FILE argument naming standard input
+STDIN_NAME = "<stdin>"         # its name in diagnostics without --stdin-filename
+
+
+def input_name(path: str, stdin_filename: str | None = None) -> str:
+    """The name diagnostics give the input ``path``: ``--stdin-filename`` (default
+    ``<stdin>``) for ``-``, else the path."""
+    return (stdin_filename or STDIN_NAME) if path == STDIN else path
+
+
+def read_stdin() -> bytes:
+    """Standard input's bytes, read once per command (a second ``-`` reads the same)."""
+    meta = click.get_current_context().meta
+    if "ucc.stdin" not in meta:
+        stream = getattr(sys.stdin, "buffer", None)
+        data = stream.read(MAX_READ_BYTES + 1) if stream is not None else \
+            sys.stdin.read(MAX_READ_BYTES + 1).encode("utf-8", "surrogateescape")
+        if len(data) > MAX_READ_BYTES:
+            raise fail("E0910", f"{STDIN_NAME}: more than {MAX_READ_BYTES} bytes is too "
+                                "large for a source file")
+        meta["ucc.stdin"] = data
+    return meta["ucc.stdin"]
+
+
+def check_stdin_filename(paths: Iterable[str], stdin_filename: str | None) -> None:
+    """``--stdin-filename`` names what ``-`` reads: a usage error without a ``-``."""
+    if stdin_filename is not None and STDIN not in paths:
+        raise click.UsageError("--stdin-filename names the file read from '-' (stdin); "
+                               "give '-' as the FILE")
+
+
+def read_source(path: str, stdin_filename: str | None = None) -> str:
+    """Read a source file (``-``: stdin, named ``stdin_filename``), reporting a
+    missing/unreadable file or directory as E0910.  The text is registered for the
+    diagnostics' source lines under :func:`input_name`."""
     from ..diag import SOURCES
+    name = input_name(path, stdin_filename)
     try:
-        size = Path(path).stat().st_size
-        if size > MAX_READ_BYTES:
-            raise fail("E0910", f"{path}: {size} bytes is too large for a source file")
-        text = Path(path).read_text(encoding="utf-8")
+        if path == STDIN:
+            data = read_stdin()
+        else:
+            size = Path(path).stat().st_size
+            if size > MAX_READ_BYTES:
+                raise fail("E0910", f"{path}: {size} bytes is too large for a source file")
+            data = Path(path).read_bytes()
+        text = data.decode("utf-8")
     except IsADirectoryError:
         raise fail("E0910", f"{path}: is a directory, not a source file") from None
     except FileNotFoundError:
         from ..diag import did_you_mean_file
         raise fail("E0910", f"{path}: no such file", did_you_mean_file(path)) from None
     except UnicodeDecodeError as e:
-        raise fail("E0910", f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+        raise fail("E0910", f"{name}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except OSError as e:
         raise fail("E0910", f"{path}: cannot read: {e.strerror or e}") from None
-    SOURCES.add(path, text)
+    SOURCES.add(name, text)
     return text
 
 
@@ -175,16 +225,45 @@ def load_chip(chip: str | None) -> Profile:
     return load_profile(chip)
 
 
-chip_option = click.option(
-    "--chip", metavar="FILE_OR_NAME", default=None,
-    help="Chip profile: a built-in name (loihi2) or a TOML file. Default: loihi2.")
+def complete_chip(ctx, param, incomplete: str):
+    """Shell completion of ``--chip``: the built-in profiles, and file names."""
+    from click.shell_completion import CompletionItem
+
+    from ..profile import builtin_profiles
+    return [CompletionItem(n) for n in builtin_profiles() if n.startswith(incomplete)] + \
+        [CompletionItem(incomplete, type="file")]
+
+
+def complete_network(ctx, param, incomplete: str):
+    """Shell completion of a network argument: the built-in networks, and file names."""
+    from click.shell_completion import CompletionItem
+
+    from ..builtin import names
+    return [CompletionItem(n[:-5]) for n in names("network")
+            if n.startswith(incomplete)] + [CompletionItem(incomplete, type="file")]
+
+
+def chip_option_with(help: str):
+    """A ``--chip`` option (completing the built-in profiles) with its own help."""
+    return click.option("--chip", metavar="FILE_OR_NAME", default=None,
+                        shell_complete=complete_chip, help=help)
+
+
+chip_option = chip_option_with(
+    "Chip profile: a built-in name (loihi2) or a TOML file. Default: loihi2.")
+stdin_filename_option = click.option(
+    "--stdin-filename", metavar="NAME", default=None,
+    help="The name of the file read from '-' (stdin), for diagnostics and for relative "
+         "paths inside it. Default: <stdin>.")
 include_option = click.option(
     "-I", "--include-dir", "include_dirs", multiple=True, metavar="DIR",
+    type=click.Path(file_okay=False),
     help="Look for included files in DIR (repeatable), before $UCC_PATH and the "
          "standard library (docs/stdlib.md).")
 diag_format_option = click.option(
     "--format", "diag_format", type=click.Choice(["text", "json"]), default="text",
-    show_default=True, help="How diagnostics are printed.")
+    show_default=True, help="How diagnostics are printed: text on stderr, or one JSON "
+                            "document on stdout (docs/diagnostics.md).")
 
 
 class LazyGroup(click.Group):

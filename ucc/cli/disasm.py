@@ -6,7 +6,9 @@ from pathlib import Path
 import click
 
 from ..profile import Profile, load_profile
-from . import CONTEXT, diag_format_option, fail, guarded, load_chip, write_output
+from . import (CONTEXT, STDIN, check_stdin_filename, chip_option_with, diag_format_option, fail,
+               guarded, input_name, load_chip, read_source, stdin_filename_option,
+               write_output)
 
 
 def _object_chip(obj, where: str) -> Profile:
@@ -22,23 +24,27 @@ def _object_chip(obj, where: str) -> Profile:
 
 
 @click.command(context_settings=CONTEXT)
-@click.argument("obj_path", metavar="OBJ.ucx")
-@click.option("-o", "--output", metavar="OUT.uc", default="-",
+@click.argument("obj_path", metavar="OBJ.ucx", type=click.Path(allow_dash=True))
+@click.option("-o", "--output", metavar="OUT.uc", default="-", type=click.Path(allow_dash=True),
               help="Write the source here ('-' = stdout, the default).")
-@click.option("--chip", metavar="FILE_OR_NAME", default=None,
-              help="Chip profile to decode with. Default: the profile the object names.")
+@chip_option_with("Chip profile to decode with. Default: the profile the object names.")
 @click.option("-a", "--annotate", is_flag=True,
               help="Add each word's source file:line and text as a comment.")
+@stdin_filename_option
 @diag_format_option
 @guarded
-def disasm(obj_path, output, chip, annotate, diag_format):
-    """Disassemble an object into .uc source that compiles back to identical words."""
+def disasm(obj_path, output, chip, annotate, stdin_filename, diag_format):
+    """Disassemble an object ('-': stdin) into .uc source that compiles back to
+    identical words."""
     from ..backend.disasm import disassemble
-    from ..backend.objfile import load
+    from ..backend.objfile import load, loads
     from .kinds import expect_kind
+    check_stdin_filename([obj_path], stdin_filename)
     if Path(obj_path).is_dir():
         raise fail("E0910", f"{obj_path}: is a directory, not an object file")
-    expect_kind(obj_path, "disasm", ("object",))
-    obj = load(obj_path)
-    profile = load_chip(chip) if chip else _object_chip(obj, obj_path)
-    write_output(output, disassemble(obj, profile, obj_path, annotate=annotate))
+    expect_kind(obj_path, "disasm", ("object",), stdin_filename)
+    name = input_name(obj_path, stdin_filename)
+    obj = loads(read_source(obj_path, stdin_filename), name) if obj_path == STDIN \
+        else load(obj_path)
+    profile = load_chip(chip) if chip else _object_chip(obj, name)
+    write_output(output, disassemble(obj, profile, name, annotate=annotate))

@@ -16,7 +16,8 @@ from pathlib import Path
 import click
 
 from ..diag import Diagnostic, Span
-from . import CONTEXT, UserError, guarded, read_source
+from . import (CONTEXT, UserError, check_stdin_filename, guarded, input_name, read_source,
+               stdin_filename_option)
 
 ENVS = ("CartPole-v0", "CartPole-v1", "ucc/CartPole-v0", "ucc/CartPole-v1")
 
@@ -37,10 +38,12 @@ def policy_files(args) -> tuple[list[str], list[Diagnostic]]:
     return files, diags
 
 
-def load_policy(path: str):
-    """Read and validate one policy file; raises UserError with a diagnostic."""
+def load_policy(path: str, stdin_filename: str | None = None):
+    """Read and validate one policy file (``-``: stdin); raises UserError with a
+    diagnostic."""
     from ..policyfile import PolicyError, validate
-    text = read_source(path)                        # E0910: missing, folder, not UTF-8
+    text = read_source(path, stdin_filename)        # E0910: missing, folder, not UTF-8
+    path = input_name(path, stdin_filename)
     try:
         d = json.loads(text)
     except json.JSONDecodeError as e:
@@ -73,7 +76,8 @@ def reward_threshold(env_id: str) -> float:
 
 
 @click.command("eval", context_settings=CONTEXT)
-@click.argument("policies", nargs=-1, required=True, metavar="POLICY.json...")
+@click.argument("policies", nargs=-1, required=True, metavar="POLICY.json...",
+                type=click.Path(allow_dash=True))
 @click.option("--trials", type=click.IntRange(1, 1_000_000), default=100, show_default=True,
               help="Episodes per policy.")
 @click.option("--seed", type=click.IntRange(0, None), default=0, show_default=True,
@@ -83,22 +87,25 @@ def reward_threshold(env_id: str) -> float:
               show_default=True,
               help="gymnasium's CartPole, or ucc/...: the VM running programs/cartpole.uc.")
 @click.option("--format", "diag_format", type=click.Choice(["text", "json"]), default="text",
-              show_default=True, help="Results (stdout) and diagnostics (stderr) as text "
-                                      "or JSON.")
+              show_default=True, help="Results as text or as JSON (ucc-eval/1) on stdout; "
+                                      "diagnostics as text on stderr or one JSON document "
+                                      "on stdout (docs/diagnostics.md).")
+@stdin_filename_option
 @guarded
-def eval_cmd(policies, trials, seed, env_id, diag_format):
+def eval_cmd(policies, trials, seed, env_id, diag_format, stdin_filename):
     """Play each POLICY.json (ucc-policy/1) greedily and report mean/min/max scores.
 
-    A folder stands for every *.json inside it. A policy is solved when its mean
+    A folder stands for every *.json inside it; '-' reads one from stdin. A policy is solved when its mean
     score reaches the environment's reward threshold (195 for CartPole-v0 over 100
     trials: the paper's criterion; 475 for CartPole-v1). Exit status 1 if any file
     is not a readable ucc-policy/1 file (nothing is played then).
     """
+    check_stdin_filename(policies, stdin_filename)
     files, diags = policy_files(policies)
     loaded = []
     for f in files:
         try:
-            loaded.append((f, load_policy(f)))
+            loaded.append((input_name(f, stdin_filename), load_policy(f, stdin_filename)))
         except UserError as e:
             diags.extend(e.diagnostics)
     if diags:

@@ -12,7 +12,8 @@ import click
 
 from ..experiment import runner
 from ..experiment.runner import ExperimentError, Params
-from . import CONTEXT, fail, guarded
+from . import (CONTEXT, check_stdin_filename, complete_network, diag_format_option, fail,
+               guarded, stdin_filename_option)
 from .eval import ENVS, load_policy
 
 PLOT = "pip install 'ucc[plot]'"
@@ -39,6 +40,7 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
               help="Comma list of vm (the circuit in the compiled VM) and cpu (the float64 "
                    "baseline).")
 @click.option("--out", "out_dir", default="runs/experiment", show_default=True,
+              type=click.Path(file_okay=False),
               help="Folder for experiment.json, agents.csv and policies/.")
 @click.option("--workers", type=int, default=None,
               help="Worker processes (default: all cores; 1 = in this process).")
@@ -49,7 +51,7 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
               show_default=True,
               help="The state bucketing of both platforms (docs/baseline.md): the paper's "
                    "source's round() bins, or the edges tuned on the float baseline.")
-@click.option("--network", default=None,
+@click.option("--network", default=None, type=click.Path(), shell_complete=complete_network,
               help="The VM's Q-learning network (default: the discretization's, "
                    "programs/qlearn.yaml or programs/qlearn-tuned.yaml).")
 @click.option("--seeding", type=click.Choice(runner.SEEDINGS), default="paired",
@@ -72,10 +74,11 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
               help="The dask scheduler (tcp://host:8786) for --executor dask.")
 @click.option("--progress/--no-progress", default=None,
               help="A progress bar on stderr (default: when stderr is a terminal).")
+@diag_format_option
 @guarded
 def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
                    discretization, network, seeding, ties, cpu_switches, chunk, executor,
-                   scheduler, progress):
+                   scheduler, progress, diag_format):
     """Train fresh agents for each budget on each platform, judge each in CartPole-v0,
     and append one row per agent to OUT/agents.csv (resumable: run the same command
     again after an interruption).  Summarise with `ucc report OUT`."""
@@ -166,9 +169,10 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
 
 @click.command("report", context_settings=CONTEXT)
 @click.argument("folder", type=click.Path(file_okay=False))
-@click.option("--md", "md_path", default=None, help="Write the table here "
+@click.option("--md", "md_path", default=None, type=click.Path(dir_okay=False),
+              help="Write the table here "
               "(default FOLDER/report.md).")
-@click.option("--figure", "fig_path", default=None,
+@click.option("--figure", "fig_path", default=None, type=click.Path(dir_okay=False),
               help="Write the Fig. 5-like PNG here (default FOLDER/figures/fig5.png).")
 @click.option("--no-figures", is_flag=True, help="Only the table.")
 @click.option("--against", "against", default=None, type=click.Path(file_okay=False),
@@ -176,8 +180,9 @@ def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
               help="Add the differences from experiment folder BASE per platform and "
                    "budget (success rate with Fisher's exact p, all-agent mean with a "
                    "bootstrap interval).")
+@diag_format_option
 @guarded
-def report_cmd(folder, md_path, fig_path, no_figures, against):
+def report_cmd(folder, md_path, fig_path, no_figures, against, diag_format):
     """The paper's metrics per platform and budget from FOLDER/agents.csv: a Markdown
     table (stdout and FOLDER/report.md) beside the paper's numbers, and Fig. 5-like
     PNG panels with 95% intervals."""
@@ -195,8 +200,9 @@ def report_cmd(folder, md_path, fig_path, no_figures, against):
 
 
 @click.command("render", context_settings=CONTEXT)
-@click.argument("policy_path", metavar="POLICY.json")
-@click.option("-o", "--out", "out_path", required=True, help="The GIF to write.")
+@click.argument("policy_path", metavar="POLICY.json", type=click.Path(allow_dash=True))
+@click.option("-o", "--out", "out_path", required=True, type=click.Path(dir_okay=False),
+              help="The GIF to write.")
 @click.option("--env", "env_id", type=click.Choice(ENVS), default="CartPole-v0",
               show_default=True, help="gymnasium's CartPole or the VM's ucc/CartPole.")
 @click.option("--random", "random_fraction", type=click.FloatRange(0.0, 1.0), default=0.0,
@@ -208,11 +214,16 @@ def report_cmd(folder, md_path, fig_path, no_figures, against):
 @click.option("--fps", type=click.IntRange(1, 50), default=50, show_default=True)
 @click.option("--scale", type=click.FloatRange(0.1, 2.0), default=0.5, show_default=True,
               help="Frame size relative to the environment's 600 x 400.")
+@stdin_filename_option
+@diag_format_option
 @guarded
-def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, fps, scale):
-    """Write an animated GIF of one episode of POLICY.json (greedy, ties at random)."""
+def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, fps, scale,
+               stdin_filename, diag_format):
+    """Write an animated GIF of one episode of POLICY.json ('-': stdin; greedy, ties at
+    random)."""
     from ..experiment.render import episode_frames, save_gif
-    policy = load_policy(policy_path)
+    check_stdin_filename([policy_path], stdin_filename)
+    policy = load_policy(policy_path, stdin_filename)
     out = Path(out_path)
     if out.suffix.lower() != ".gif":
         raise fail("E0911", f"-o {out_path}: the output must be a .gif file")

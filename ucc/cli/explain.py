@@ -1,7 +1,8 @@
 """``ucc explain CODE``: a diagnostic code's entry of docs/diagnostics.md.
 
 The codes are those of the registry :mod:`ucc.codes`; their documentation is
-``docs/diagnostics.md`` (a row of a code table and/or a ``### CODE`` section).
+``docs/diagnostics.md`` (a row of a code table and/or a ``### CODE`` section), shipped
+in the installed package too (ucc.builtin).
 """
 from __future__ import annotations
 
@@ -41,14 +42,16 @@ def explain_text(code: str, doc: str) -> str | None:
 def explain(code, diag_format):
     """Explain a diagnostic code (E0xxx, E1xxx, W0xxx or W16xx) from docs/diagnostics.md."""
     from ..codes import CODES
-    from ..docgen import REPO_ROOT
+    from ..builtin import doc_path
     code = code.upper()
     if code not in CODES:
         from ..diag import did_you_mean
         raise fail("E0915", f"no diagnostic code '{code}'", did_you_mean(code, sorted(CODES)))
     try:
-        doc = (REPO_ROOT / "docs" / DOC).read_text(encoding="utf-8")
-    except OSError:                # an installed package without the docs: the registry's line
+        doc = doc_path(DOC).read_text(encoding="utf-8")
+    except OSError as e:           # a broken install: the registry's line, and why
+        click.echo(f"note: cannot read {DOC} ({e.strerror or e}); the registry's summary "
+                   "follows", err=True)
         doc = ""
     text = explain_text(code, doc) or f"{code}: {CODES[code].summary}\n"
     click.echo(text, nl=False)

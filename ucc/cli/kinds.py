@@ -49,12 +49,18 @@ def file_kind(path: str | os.PathLike) -> str | None:
             head = f.read(SNIFF_BYTES)
     except (OSError, ValueError):
         return None
-    text = head.decode("utf-8", "replace").lstrip("\ufeff")
+    return text_kind(str(p), head.decode("utf-8", "replace"))
+
+
+def text_kind(name: str, text: str) -> str | None:
+    """The kind of a file named ``name`` holding ``text`` (its first bytes will do; a
+    name without a known extension, as ``<stdin>``, leaves it to the text)."""
+    text = text[:SNIFF_BYTES].lstrip("\ufeff")
     if text.lstrip().startswith("{"):
         m = _JSON_FORMAT.search(text)
         if m:
             return "object" if m.group(1) == "ucx" else "policy"
-    kind = EXTENSIONS.get(p.suffix.lower())
+    kind = EXTENSIONS.get(Path(name).suffix.lower())
     if kind is not None:
         return kind
     if _NETWORK.search(text):
@@ -66,10 +72,12 @@ def file_kind(path: str | os.PathLike) -> str | None:
     return None
 
 
-def wrong_kind(path: str, command: str, accepts: tuple[str, ...]) -> str | None:
-    """The one-line message for giving ``command`` the file ``path`` when it takes the
-    kinds ``accepts``; None when the file is of such a kind (or of no known kind)."""
-    kind = file_kind(path)
+def wrong_kind(path: str, command: str, accepts: tuple[str, ...],
+               kind: str | None = None) -> str | None:
+    """The one-line message for giving ``command`` the file ``path`` (of ``kind``, by
+    default the file's) when it takes the kinds ``accepts``; None when the file is of
+    such a kind (or of no known kind)."""
+    kind = kind or file_kind(path)
     if kind is None or kind in accepts:
         return None
     takes = " or ".join(KINDS[k] for k in accepts)
@@ -86,8 +94,16 @@ def wrong_kind(path: str, command: str, accepts: tuple[str, ...]) -> str | None:
     return f"{msg} — did you mean 'ucc {other} {path}'?"
 
 
-def expect_kind(path: str, command: str, accepts: tuple[str, ...]) -> None:
-    """Raise E0916 when the file ``path`` is of a kind ``command`` does not take."""
-    msg = wrong_kind(path, command, accepts)
+def expect_kind(path: str, command: str, accepts: tuple[str, ...],
+                stdin_filename: str | None = None) -> None:
+    """Raise E0916 when the file ``path`` is of a kind ``command`` does not take; for
+    ``-``, the kind of what stdin holds, under the name ``stdin_filename``."""
+    if path == "-":
+        from . import input_name, read_stdin
+        path = input_name(path, stdin_filename)
+        kind = text_kind(path, read_stdin()[:SNIFF_BYTES].decode("utf-8", "replace"))
+        msg = wrong_kind(path, command, accepts, kind) if kind else None
+    else:
+        msg = wrong_kind(path, command, accepts)
     if msg is not None:
         raise fail("E0916", msg)

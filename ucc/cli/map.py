@@ -5,25 +5,27 @@ from __future__ import annotations
 import click
 
 from ..mapping import cores_packed, cores_per_population, instructions_per_turn, usage
-from . import CONTEXT, chip_option, diag_format_option, guarded, load_chip
+from . import (CONTEXT, check_stdin_filename, chip_option, complete_network, diag_format_option,
+               guarded, load_chip, stdin_filename_option)
+from .network import load_net
 
 
 @click.command("map", context_settings=CONTEXT)
-@click.argument("net", type=click.Path())
+@click.argument("net", metavar="NET.yaml", type=click.Path(allow_dash=True),
+                shell_complete=complete_network)
 @click.option("--turns", type=click.IntRange(1), default=None,
               help="Also count instructions executed per turn of the gating ring "
                    "(reference interpreter, one agent).")
 @chip_option
+@stdin_filename_option
 @diag_format_option
 @guarded
-def map_cmd(net, turns, chip, diag_format):
-    """Show the neurons, program sizes and neurocores a network NET.yaml needs."""
-    from vm.loader import load_network
-
-    from .kinds import expect_kind
-    expect_kind(net, "map", ("network",))
-    prof = load_chip(chip) if chip else None
-    network = load_network(net, prof)
+def map_cmd(net, turns, chip, stdin_filename, diag_format):
+    """Show the neurons, program sizes and neurocores a network NET.yaml needs ('-':
+    stdin; a built-in network by name: 'ucc map qlearn')."""
+    check_stdin_filename([net], stdin_filename)
+    network = load_net(net, "map", stdin_filename, load_chip(chip) if chip else None)
+    net = network.file
     prof = network.profile
     uses = usage(network)
     per = cores_per_population(uses, prof)

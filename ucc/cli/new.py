@@ -15,10 +15,12 @@ _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 @click.command(context_settings=CONTEXT)
 @click.argument("name")
-@click.option("-o", "--output", metavar="PATH",
+@click.option("-o", "--output", metavar="PATH", type=click.Path(),
               help="File (or folder) to write. Default: NAME.uc")
 @click.option("--force", is_flag=True, help="Overwrite an existing file.")
 @click.option("--from", "template", metavar="TEMPLATE", default=None,
+              shell_complete=lambda ctx, param, incomplete: [
+                  n for n in template_names() if n.startswith(incomplete)],
               help="Start from a neuron model of the standard library: "
                    + ", ".join(template_names()) + " (docs/stdlib.md).")
 @diag_format_option
@@ -43,4 +45,4 @@ def new(name, output, force, template, diag_format):
         raise fail("E0914", f"{path}: already exists", "pass --force to overwrite it")
     write_output(path, starter_program(name) if template is None
                  else from_template(template, name))
-    click.echo(f"wrote {path}; next: ucc compile {path} -f listing", err=True)
+    click.echo(f"wrote {path}; next: ucc compile {path} --emit listing", err=True)

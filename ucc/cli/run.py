@@ -18,8 +18,11 @@ import numpy as np
 
 from vm.faults import VMFault
 
-from ..diag import Diagnostic, Span, render_all
-from . import CONTEXT, diag_format_option, guarded, include_option, stdout_closed
+from ..diag import Diagnostic, Span
+from . import (CONTEXT, check_stdin_filename, chip_option_with, complete_network,
+               diag_format_option, emit, guarded, include_option,
+               stdin_filename_option, stdout_closed)
+from .network import load_net
 
 PROGRESS_MIN_UPDATES = 2_000_000      # show a progress bar when steps*agents*neurons exceeds
 PROBE_NOTE_BYTES = 256 << 20          # state the probes' memory on stderr from this size on
@@ -45,7 +48,8 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
 
 
 @click.command("run", context_settings=CONTEXT)
-@click.argument("net", metavar="NET.yaml")
+@click.argument("net", metavar="NET.yaml", type=click.Path(allow_dash=True),
+                shell_complete=complete_network)
 @click.option("--steps", type=click.IntRange(0), default=None,
               help="Time steps to run (default: 'steps' in the file).")
 @click.option("--updates", type=click.IntRange(0), default=None,
@@ -78,9 +82,8 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
               help="Write probes.npz, weights.npz and summary.json here.")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar (default: on for long runs on a terminal).")
-@click.option("--chip", metavar="FILE_OR_NAME", default=None,
-              help="Chip profile (default: 'profile' in the file, else loihi2).")
-@click.option("--save-policy", "save_policy", metavar="P", default=None,
+@chip_option_with("Chip profile (default: 'profile' in the file, else loihi2).")
+@click.option("--save-policy", "save_policy", metavar="P", default=None, type=click.Path(),
               help="After the run, write each agent's Q-table as a ucc-policy/1 file: P "
                    "itself for one agent, P/seed-<S>.json for several.")
 @click.option("--policy", "policy", metavar="P.json", default=None,
@@ -88,12 +91,17 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
               help="Before the run, load this ucc-policy/1 Q-table into the network's "
                    "policy connection (for inference networks).")
 @include_option
+@stdin_filename_option
 @diag_format_option
 @guarded
 def run(net, steps, updates, seed, agents, engine, probes, probe_memory, trace, strict,
-        out_dir, progress, chip, save_policy, policy, include_dirs, diag_format):
-    """Run the network NET.yaml in the VM and print a summary."""
-    from vm.loader import load_network
+        out_dir, progress, chip, save_policy, policy, include_dirs, stdin_filename,
+        diag_format):
+    """Run the network NET.yaml in the VM and print a summary.
+
+    NET may be '-' (stdin) or a built-in network named without its folder ('ucc run
+    qlearn': `ucc list` shows them); an existing path wins.
+    """
     from vm.probes import ProbeError
     from vm.sim import Simulation
 
@@ -104,9 +112,10 @@ def run(net, steps, updates, seed, agents, engine, probes, probe_memory, trace, 
     if trace and engine not in ("auto", "reference"):
         raise click.UsageError("--trace prints the reference interpreter's execution; "
                                "use --engine reference")
-    from .kinds import expect_kind
-    expect_kind(net, "run", ("network",))
-    network = load_network(net, load_profile(chip) if chip else None, include_dirs)
+    check_stdin_filename([net], stdin_filename)
+    network = load_net(net, "run", stdin_filename, load_profile(chip) if chip else None,
+                       include_dirs)
+    net = network.file                # the file read: a built-in's path, stdin's name
     if updates is not None:
         if network.gating is None:
             raise _user(f"{net}: --updates needs a 'gating' section (population and "
@@ -163,7 +172,7 @@ def run(net, steps, updates, seed, agents, engine, probes, probe_memory, trace, 
         fault = f
     dt = time.perf_counter() - t0
     if fault is not None:
-        click.echo(render_all([_fault_diag(fault, sim)], diag_format), err=True)
+        emit([_fault_diag(fault, sim)], diag_format)
         sys.exit(1)
     # every file first: a reader of stdout that goes away (`| head -1`) loses nothing
     written = _write_out(net, sim, steps, dt, out_dir, engine) if out_dir is not None \

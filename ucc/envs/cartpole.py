@@ -21,7 +21,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import logger, spaces
 
-import ucc
 from ucc.fixedpoint.lcg import MASK as LCG_MASK
 from ucc.fixedpoint.lcg import seeds_from
 
@@ -35,13 +34,11 @@ POP = "cp"
 NET_TEXT = f"populations:\n  {POP}:\n    program: {{program}}\n    size: 1\n"
 
 
-def programs_dir() -> Path:
-    """``programs/`` of the ucc source tree (beside the ``ucc`` package)."""
-    return Path(ucc.__file__).resolve().parent.parent / "programs"
-
-
 def default_program() -> Path:
-    return programs_dir() / "cartpole.uc"
+    """The built-in ``programs/cartpole.uc`` (ucc.builtin: package data when installed,
+    the checkout's folder otherwise)."""
+    from ucc.builtin import PROGRAMS, data_dir
+    return data_dir(PROGRAMS) / "cartpole.uc"
 
 
 @functools.lru_cache(maxsize=8)
@@ -50,10 +47,9 @@ def _network(program: str):
     path = Path(program)
     if not path.is_file():
         raise FileNotFoundError(
-            f"ucc/CartPole: the CartPole neuron program {path} is missing; the environment "
-            "runs programs/cartpole.uc from the ucc source tree (found beside the ucc "
-            "package: Path(ucc.__file__).parent.parent / 'programs'), so install ucc from "
-            "a checkout (pip install -e .) or pass program=PATH to gymnasium.make")
+            f"ucc/CartPole: the CartPole neuron program {path} is missing; pass "
+            "program=PATH (a cartpole.uc) to gymnasium.make, or leave it out for the "
+            "built-in programs/cartpole.uc")
     # the network 'file' sits beside the program so that the relative path resolves
     return loads_network(NET_TEXT.format(program=path.name),
                          str(path.parent / "<ucc-env>.yaml"))

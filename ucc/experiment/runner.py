@@ -42,14 +42,15 @@ class ExperimentError(ValueError):
 
 
 def resolve_network(name: str) -> str:
-    """A network path as given, or else relative to the ucc checkout (programs/...)."""
-    p = Path(name)
-    if p.exists():
-        return str(p.resolve())
-    q = Path(__file__).resolve().parents[2] / name
-    if q.exists():
-        return str(q)
-    raise ExperimentError(f"--network {name}: no such file")
+    """A network path as given when it exists, else the built-in network of that name
+    (``programs/qlearn.yaml``, ``qlearn``: ucc.builtin), as an absolute path."""
+    from ucc.builtin import resolve
+    from ucc.diag import DiagnosticError
+    try:
+        return str(Path(resolve(name)).resolve())
+    except DiagnosticError as e:
+        d = e.diagnostics[0]
+        raise ExperimentError("; ".join([f"--network {d.message}", *d.notes])) from None
 
 
 def parse_budgets(text: str) -> list[int]:

@@ -41,9 +41,10 @@ def allowed(d: Diagnostic) -> bool:
     return bool(m) and d.code in re.split(r"[ ,]+", m.group(1).strip())
 
 
-def lint_network(net: Network) -> list[Diagnostic]:
-    """Every check's warnings over ``net``, the allowed ones left out, in file order."""
-    ctx = Context(net, Where(net))
+def lint_network(net: Network, text: str | None = None) -> list[Diagnostic]:
+    """Every check's warnings over ``net``, the allowed ones left out, in file order
+    (``text``: the network's YAML when it was not read from ``net.file``)."""
+    ctx = Context(net, Where(net, text))
     out = [d for mod in CHECKS for d in mod.check(ctx) if not allowed(d)]
     out.sort(key=lambda d: ((d.span.file, d.span.line, d.span.col) if d.span else ("", 0, 0),
                             d.code))

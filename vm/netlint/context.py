@@ -22,13 +22,15 @@ Interval = tuple[int, int]
 
 
 class Where:
-    """YAML positions of a network file's parts (all None when there is no file)."""
+    """YAML positions of a network file's parts (all None when there is no file).
+    ``text``: the network's text when it was not read from ``net.file`` (stdin)."""
 
-    def __init__(self, net: Network):
+    def __init__(self, net: Network, text: str | None = None):
         self.file = net.file
         self.top: dict[str, Y] = {}
         try:
-            text = Path(net.file).read_text(encoding="utf-8")
+            if text is None:
+                text = Path(net.file).read_text(encoding="utf-8")
             root = compose(text, net.file)
             self.top = root.mapping() if root.is_map else {}
         except (OSError, UnicodeDecodeError, DiagnosticError):

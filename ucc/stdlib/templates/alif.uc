@@ -1,8 +1,8 @@
 // alif.uc: an adaptive leaky integrate-and-fire neuron: Loihi's CUBA LIF whose
 // threshold jumps at each spike and decays back (the library's alif.uc; docs/stdlib.md).
 //
-//   ucc compile alif.uc -f listing     compile and show every word
-//   ucc lint alif.uc                   warnings a careful author wants
+//   ucc compile alif.uc --emit listing  compile and show every word
+//   ucc lint alif.uc                    warnings a careful author wants
 
 neuron alif
 include <alif.uc>

@@ -1,8 +1,8 @@
 // gate.uc: lets a value through only while a gate input is open: it sends `value` on
 // `out_value` in the steps where a spike arrives on `open` (and `value` is not zero).
 //
-//   ucc compile gate.uc -f listing     compile and show every word
-//   ucc lint gate.uc                   warnings a careful author wants
+//   ucc compile gate.uc --emit listing  compile and show every word
+//   ucc lint gate.uc                    warnings a careful author wants
 
 neuron gate
 

@@ -1,8 +1,8 @@
 // izhikevich.uc: the Izhikevich neuron (v, u in Q8 mV; a, b in Q12), regular spiking
 // by default (the library's izhikevich.uc; docs/stdlib.md).
 //
-//   ucc compile izhikevich.uc -f listing     compile and show every word
-//   ucc lint izhikevich.uc                   warnings a careful author wants
+//   ucc compile izhikevich.uc --emit listing  compile and show every word
+//   ucc lint izhikevich.uc                    warnings a careful author wants
 
 neuron izhikevich
 include <izhikevich.uc>

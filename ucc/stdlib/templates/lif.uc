@@ -1,8 +1,8 @@
 // lif.uc: Loihi's current-based leaky integrate-and-fire neuron, bit-exact with Lava's
 // PyLifModelBitAcc (the equations are in the library's lif.uc; docs/stdlib.md).
 //
-//   ucc compile lif.uc -f listing     compile and show every word
-//   ucc lint lif.uc                   warnings a careful author wants
+//   ucc compile lif.uc --emit listing  compile and show every word
+//   ucc lint lif.uc                    warnings a careful author wants
 
 neuron lif
 include <lif.uc>

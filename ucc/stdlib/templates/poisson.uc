@@ -2,8 +2,8 @@
 // p / 2^23, from a xorshift generator (the library's spikes.uc; docs/stdlib.md).
 // Give each neuron its own seed (any nonzero value) for independent trains.
 //
-//   ucc compile poisson.uc -f listing     compile and show every word
-//   ucc lint poisson.uc                   warnings a careful author wants
+//   ucc compile poisson.uc --emit listing  compile and show every word
+//   ucc lint poisson.uc                    warnings a careful author wants
 
 neuron poisson
 include <spikes.uc>

@@ -1,8 +1,8 @@
 // relay.uc: passes on what it receives: every step in which its input is not zero, it
 // sends the input's value (a graded spike) one step later.
 //
-//   ucc compile relay.uc -f listing     compile and show every word
-//   ucc lint relay.uc                   warnings a careful author wants
+//   ucc compile relay.uc --emit listing  compile and show every word
+//   ucc lint relay.uc                    warnings a careful author wants
 
 neuron relay
 

@@ -2,8 +2,8 @@
 // input; it fires when the phase crosses zero with re above the threshold (the
 // library's rf.uc, after Lava's PyRFModelFixed; docs/stdlib.md).
 //
-//   ucc compile rf.uc -f listing     compile and show every word
-//   ucc lint rf.uc                   warnings a careful author wants
+//   ucc compile rf.uc --emit listing  compile and show every word
+//   ucc lint rf.uc                    warnings a careful author wants
 
 neuron rf
 include <rf.uc>
