@@ -12,9 +12,11 @@ OFF = ("0", "off", "no", "false")
 
 
 def cache_root() -> str:
-    """``$UCC_CACHE``, default ``~/.cache/ucc`` (the root of every cache of ucc)."""
-    return os.environ.get("UCC_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
-                                                       "ucc")
+    """The root of every cache of ucc: ``$UCC_CACHE``, else ``$XDG_CACHE_HOME/ucc``, else
+    ``~/.cache/ucc`` (the XDG base directory default)."""
+    return os.environ.get("UCC_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+        "ucc")
 
 
 def shown(path: str) -> str:

@@ -54,6 +54,35 @@ def test_cc_is_split_like_a_shell(monkeypatch, tmp_path):
         C.compiler()
 
 
+def test_cxx_is_split_like_a_shell(monkeypatch, tmp_path):
+    """The lanes engine builds with $CXX (split as $CC is), else with the C compiler."""
+    C = _compiles(monkeypatch, tmp_path)
+    from vm.engines.lanes import LANE_FLAGS
+    monkeypatch.delenv("CXX", raising=False)
+    assert C.cxx_compiler() == C.compiler()
+    monkeypatch.setenv("CXX", "env UCC_TEST_VAR=2 cc")          # cc compiles -x c++
+    assert C.cxx_compiler() == ["env", "UCC_TEST_VAR=2", "cc"]
+    lib, _ = C.build('extern "C" ' + SRC.format(9), LANE_FLAGS, C.cxx_compiler())
+    assert lib.ucc_run(None, None, None) == 9
+    monkeypatch.setenv("CXX", "'unbalanced")
+    with pytest.raises(C.CompilerUnavailable, match=r"\$CXX=.*not a command"):
+        C.cxx_compiler()
+    monkeypatch.setenv("CXX", "no-such-compiler-here -O1")
+    with pytest.raises(C.CompilerUnavailable, match="no-such-compiler-here is not on PATH"):
+        C.cxx_compiler()
+
+
+def test_a_broken_cxx_falls_back_to_compiled_and_says_so(monkeypatch, tmp_path):
+    C = _compiles(monkeypatch, tmp_path)
+    monkeypatch.setenv("CXX", "no-such-compiler-here")
+    from tests.support.golden import run_cli
+    r = run_cli(["run", "programs/ring_relay.yaml", "--agents", "4", "--steps", "9"])
+    assert r.exit_code == 0, r.output
+    assert "(compiled engine)" in r.stdout
+    assert "note: the lanes engine cannot be built here ($CXX='no-such-compiler-here': " \
+        "no-such-compiler-here is not on PATH)" in r.stderr
+
+
 def test_a_compiler_without_openmp_is_retried_without_it(monkeypatch, tmp_path):
     C = _compiles(monkeypatch, tmp_path)
     # a wrapper that refuses -fopenmp, as Apple clang does

@@ -61,6 +61,8 @@ COMMANDS: dict[str, str] = {
     "report": "ucc.cli.experiment:report_cmd",
     "render": "ucc.cli.experiment:render_cmd",
     "list": "ucc.cli.shipped:list_cmd",
+    "doctor": "ucc.cli.doctor:doctor",
+    "cache": "ucc.cli.cache:cache_cmd",
 }
 
 MAX_READ_BYTES = 16 << 20      # refuse to slurp huge files (the front end's limit is lower)

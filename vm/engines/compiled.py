@@ -52,20 +52,40 @@ def cache_dir() -> Path:
     return Path(cache_root())
 
 
+def _command(var: str) -> list[str]:
+    """``$var`` split as a shell would (``CC="ccache gcc"``); [] when unset or empty."""
+    env = os.environ.get(var)
+    try:
+        return shlex.split(env) if env else []
+    except ValueError as e:                     # an unbalanced quote
+        raise CompilerUnavailable(f"${var}={env!r} is not a command: {e}") from None
+
+
+def _usable(cmd: list[str], var: str) -> list[str]:
+    """``cmd`` when its program is on PATH (or a path to one), else CompilerUnavailable."""
+    if not shutil.which(cmd[0]):
+        raise CompilerUnavailable(f"${var}={' '.join(cmd)!r}: {cmd[0]} is not on PATH")
+    return cmd
+
+
 def compiler() -> list[str]:
     """The C compiler command: ``$CC`` split as a shell would (``CC="ccache gcc"``), else
     ``cc`` or ``gcc`` on PATH."""
-    env = os.environ.get("CC")
-    try:
-        cc = shlex.split(env) if env else []
-    except ValueError as e:                     # an unbalanced quote
-        raise CompilerUnavailable(f"$CC={env!r} is not a command: {e}") from None
-    if not cc:
-        found = shutil.which("cc") or shutil.which("gcc")
-        cc = [found] if found else []
-    if not cc or not shutil.which(cc[0]):
+    cc = _command("CC")
+    if cc:
+        return _usable(cc, "CC")
+    found = shutil.which("cc") or shutil.which("gcc")
+    if not found:
         raise CompilerUnavailable("no C compiler found (set $CC, or put cc or gcc on PATH)")
-    return cc
+    return [found]
+
+
+def cxx_compiler() -> list[str]:
+    """The C++ compiler command (the lanes engine): ``$CXX`` split as a shell would, else
+    the C compiler (:func:`compiler`), which compiles the generated C++ as ``-x c++``
+    (gcc and clang do; the code needs no C++ runtime)."""
+    cxx = _command("CXX")
+    return _usable(cxx, "CXX") if cxx else compiler()
 
 
 def _cpu_id() -> str:
@@ -98,10 +118,12 @@ def _compile(cc: list[str], flags: list[str], out: Path, src: Path):
                                   f"{e.strerror}") from None
 
 
-def build(source: str, flags: list[str] | None = None) -> tuple[ctypes.CDLL, float]:
-    """Compile (or fetch from the cache) and load; returns (library, seconds spent)."""
+def build(source: str, flags: list[str] | None = None, cc: list[str] | None = None
+          ) -> tuple[ctypes.CDLL, float]:
+    """Compile (or fetch from the cache) and load with the compiler command ``cc``
+    (default: the C compiler); returns (library, seconds spent)."""
     import time
-    cc = compiler()
+    cc = compiler() if cc is None else cc
     flags = FLAGS if flags is None else flags
     key = hashlib.sha256((source + "\0" + " ".join(flags) + "\0" + " ".join(cc) + "\0" +
                           _cpu_id()).encode()).hexdigest()
@@ -149,6 +171,7 @@ class CompiledEngine:
     name = "compiled"
     codegen = staticmethod(cgen.generate)      # the C generator (vm.engines.lanes overrides it)
     flags: list[str] | None = None             # None: FLAGS
+    compiler = staticmethod(compiler)          # the compiler command (lanes: cxx_compiler)
 
     def __init__(self, state: State, strict: bool = False, trace=None, skip_idle: bool = True):
         if trace is not None:
@@ -163,7 +186,7 @@ class CompiledEngine:
         src, layout = self.codegen(net, self.pops, self.conns)
         self.source = src
         self.layout = layout
-        self.lib, self.compile_seconds = build(src, self.flags)
+        self.lib, self.compile_seconds = build(src, self.flags, self.compiler())
         # engine-side arrays (flags), per population; the tags of connections
         self.aux = []
         for ps in self.pops:

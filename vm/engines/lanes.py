@@ -27,7 +27,7 @@ import numpy as np
 from ..codegen import lanes as cgen_lanes
 from ..codegen.lanes_step import NO_MEMORY, OUT_OF_RANGE, REFUSED, REFUSED_MARK
 
-from .compiled import FLAGS, CompiledEngine, build
+from .compiled import FLAGS, CompiledEngine, build, cxx_compiler
 from ..faults import VMFault
 
 # C++ for the vector extensions' ?:, without exceptions or RTTI (no C++ runtime needed)
@@ -45,6 +45,7 @@ def lane_bits(profile) -> int:
 class LanesEngine(CompiledEngine):
     name = "lanes"
     flags = LANE_FLAGS
+    compiler = staticmethod(cxx_compiler)
 
     def __init__(self, state, *args, **kw):
         self.bits = lane_bits(state.net.profile)
@@ -66,7 +67,7 @@ class LanesEngine(CompiledEngine):
         """The int64 library and its layout (same pointer table), built on first need."""
         if 64 not in self.libs:
             src, layout = cgen_lanes.generate_cached(self.st.net, self.pops, self.conns, 64)
-            lib, _ = build(src, self.flags)
+            lib, _ = build(src, self.flags, self.compiler())
             self._declare(lib)
             self.libs[64] = (lib, layout)
         return self.libs[64]
