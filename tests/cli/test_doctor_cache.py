@@ -64,7 +64,8 @@ def test_doctor_says_what_falls_back(cache, monkeypatch):
     monkeypatch.setenv("CXX", "no-such-cxx --flag")
     r = run_cli(["doctor"])
     assert r.exit_code == 0, r.output
-    assert "C compiler:    none: $CC='no-such-cc': no-such-cc is not on PATH\n" in r.stdout
+    assert "C compiler:    none: the C compiler $CC='no-such-cc': no-such-cc is not found " \
+           "or not executable\n" in r.stdout
     assert "  lanes     unavailable" in r.stdout
     assert "ucc run --engine auto, many agents: batched (not lanes: it cannot be built " \
            "here; see above)" in r.stdout

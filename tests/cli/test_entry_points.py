@@ -68,7 +68,8 @@ def test_cxx_is_split_like_a_shell(monkeypatch, tmp_path):
     with pytest.raises(C.CompilerUnavailable, match=r"\$CXX=.*not a command"):
         C.cxx_compiler()
     monkeypatch.setenv("CXX", "no-such-compiler-here -O1")
-    with pytest.raises(C.CompilerUnavailable, match="no-such-compiler-here is not on PATH"):
+    with pytest.raises(C.CompilerUnavailable, match="the C\\+\\+ compiler .*no-such-compiler-here "
+                                                    "is not found"):
         C.cxx_compiler()
 
 
@@ -79,8 +80,9 @@ def test_a_broken_cxx_falls_back_to_compiled_and_says_so(monkeypatch, tmp_path):
     r = run_cli(["run", "programs/ring_relay.yaml", "--agents", "4", "--steps", "9"])
     assert r.exit_code == 0, r.output
     assert "(compiled engine)" in r.stdout
-    assert "note: the lanes engine cannot be built here ($CXX='no-such-compiler-here': " \
-        "no-such-compiler-here is not on PATH)" in r.stderr
+    assert "note: the lanes engine cannot be built here (the C++ compiler " \
+        "$CXX='no-such-compiler-here': no-such-compiler-here is not found or not " \
+        "executable)" in r.stderr
 
 
 def test_a_compiler_without_openmp_is_retried_without_it(monkeypatch, tmp_path):

@@ -64,7 +64,9 @@ def _command(var: str) -> list[str]:
 def _usable(cmd: list[str], var: str) -> list[str]:
     """``cmd`` when its program is on PATH (or a path to one), else CompilerUnavailable."""
     if not shutil.which(cmd[0]):
-        raise CompilerUnavailable(f"${var}={' '.join(cmd)!r}: {cmd[0]} is not on PATH")
+        what = {"CC": "C", "CXX": "C++"}[var]
+        raise CompilerUnavailable(f"the {what} compiler ${var}={' '.join(cmd)!r}: "
+                                  f"{cmd[0]} is not found or not executable")
     return cmd
 
 
