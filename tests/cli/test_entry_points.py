@@ -74,7 +74,7 @@ def test_cxx_is_split_like_a_shell(monkeypatch, tmp_path):
 
 
 def test_a_broken_cxx_falls_back_to_compiled_and_says_so(monkeypatch, tmp_path):
-    C = _compiles(monkeypatch, tmp_path)
+    _compiles(monkeypatch, tmp_path)             # a temporary cache; skips without cc
     monkeypatch.setenv("CXX", "no-such-compiler-here")
     from tests.support.golden import run_cli
     r = run_cli(["run", "programs/ring_relay.yaml", "--agents", "4", "--steps", "9"])
