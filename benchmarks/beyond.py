@@ -42,6 +42,7 @@ def _vm_row(label: str, exact: bool, levers: dict, work: Path, workers: int) -> 
     _generator().main(net, exact=exact, discretization="tuned", plus=levers)
     out = work / name
     try:
+        cost = _map(net)
         subprocess.run([sys.executable, "-m", "ucc", "experiment", "--platform", "vm",
                         "--budgets", "50000", "--discretization", "tuned", "--network",
                         str(net), "--out", str(out), "--workers", str(workers),
@@ -50,12 +51,25 @@ def _vm_row(label: str, exact: bool, levers: dict, work: Path, workers: int) -> 
         net.unlink()
     m = summarise(read_rows(out / "agents.csv"))[("vm", 50_000)]
     v, lo, hi = m["success"]
-    return f"| {label} | {v:.0f} [{lo:.0f}, {hi:.0f}] | {m['all'][0]:.2f} |"
+    return (f"| {label} | {v:.0f} [{lo:.0f}, {hi:.0f}] | {m['all'][0]:.2f} | "
+            f"{cost} |")
+
+
+def _map(net: Path) -> str:
+    """`ucc map NET --turns 20`'s neurocores, words and instructions per update."""
+    import re
+    text = subprocess.run([sys.executable, "-m", "ucc", "map", str(net), "--turns", "20"],
+                          check=True, capture_output=True, text=True, cwd=ROOT).stdout
+    words = re.search(r"distinct programs: \d+, ([\d,]+) words", text).group(1)
+    cores = re.search(r"neurocores: (\d+)", text).group(1)
+    instr = re.search(r"per turn of the ring \(mean of \d+\): ([\d,]+)", text).group(1)
+    return f"{cores} | {words} | {instr}"
 
 
 def ablation(workers: int) -> None:
-    print("| VM circuit (tuned θ edges), 50k | success % [95%] | all agents |")
-    print("|---|---:|---:|")
+    print("| VM circuit (tuned θ edges), 50k | success % [95%] | all agents | neurocores | "
+          "words | instructions / update |")
+    print("|---|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         print(_vm_row("the paper's circuit (`qlearn-tuned.yaml`)", False, dict(PAPER_LEVERS),

@@ -109,7 +109,7 @@ def test_damaged_rows_are_refused_or_dropped_by_name(tmp_path, line, reason):
     assert "--drop-bad-rows" in r.output
     r = invoke("report", str(out), "--no-figures", "--drop-bad-rows")
     assert r.exit_code == 0, r.output
-    assert "agents.csv:3: warning[W0931]" in r.output
+    assert "agents.csv:3:1: warning[W0931]" in r.output
     assert "| 200 | 2 |" in r.output                       # the two good agents, once each
 
 

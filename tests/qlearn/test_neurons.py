@@ -58,9 +58,10 @@ def test_stochastic_update_rounds_up_with_the_probability_of_its_fraction():
     ceil with the probability of the fraction, so its mean is alpha * TD / 8 however
     small (nearest rounding's dead zone |U| < 1/2 moves nothing)."""
     n, steps = 400, 50
+    rng = np.random.default_rng(16)
     alpha = np.full(n, 410)                          # 0.1 in Q12
-    target = RNG.integers(-20, 21, n)
-    qold = RNG.integers(-20, 21, n)
+    target = rng.integers(-19, 20, n)                # |TD| <= 38: |U| < 1/2
+    qold = rng.integers(-19, 20, n)
     nrn = Neuron("update_stochastic.uc", size=n, params={"me": [1] * n},
                  init={"seed": '"(i * 2654435761 + 7) % 8388607 + 1"'})
     exact = alpha * (target - qold) / 2 ** 15

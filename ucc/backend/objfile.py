@@ -200,16 +200,26 @@ def save(obj: Object, path: str | Path) -> None:
 def load(path: str | Path) -> Object:
     p = Path(path)
     try:
-        data = json.loads(read_regular(p, MAX_OBJECT_BYTES).decode("utf-8"))
+        text = read_regular(p, MAX_OBJECT_BYTES).decode("utf-8")
     except FileNotFoundError:
         raise error("E0903", f"{path}: no such object file", None,
                     did_you_mean_file(path)) from None
-    except RecursionError:
-        raise error("E0901", f"{path}: not a ucc object file (nested too deeply)") from None
     except OSError as e:
         raise error("E0901", f"{path}: cannot read: {e.strerror or e}") from None
-    except ValueError as e:                    # UnicodeDecodeError, JSONDecodeError, a
-        raise error("E0901", f"{path}: not a ucc object file "     # 5,000-digit integer
+    except UnicodeDecodeError as e:
+        raise error("E0901", f"{path}: not a ucc object file (not UTF-8 text at byte "
+                             f"{e.start})") from None
+    return loads(text, str(path))
+
+
+def loads(text: str, path: str = "<object>") -> Object:
+    """An object from its JSON text (``path``: its name in diagnostics)."""
+    try:
+        data = json.loads(text)
+    except RecursionError:
+        raise error("E0901", f"{path}: not a ucc object file (nested too deeply)") from None
+    except ValueError as e:                    # JSONDecodeError, a 5,000-digit integer
+        raise error("E0901", f"{path}: not a ucc object file "
                              f"({type(e).__name__}: {str(e)[:200]})") from None
     if not isinstance(data, dict):
         raise error("E0901", f"{path}: not a ucc object file (top level is not an object)")

@@ -12,7 +12,8 @@ import click
 
 from ..experiment import runner
 from ..experiment.runner import ExperimentError, Params
-from . import CONTEXT, fail, guarded
+from . import (CONTEXT, check_stdin_filename, complete_network, diag_format_option, emit, fail,
+               guarded, stdin_filename_option)
 from .eval import ENVS, load_policy
 
 PLOT = "pip install 'ucc[plot]'"
@@ -39,6 +40,7 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
               help="Comma list of vm (the circuit in the compiled VM) and cpu (the float64 "
                    "baseline).")
 @click.option("--out", "out_dir", default="runs/experiment", show_default=True,
+              type=click.Path(file_okay=False),
               help="Folder for experiment.json, agents.csv and policies/.")
 @click.option("--workers", type=int, default=None,
               help="Worker processes (default: all cores; 1 = in this process).")
@@ -50,7 +52,7 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
               show_default=True,
               help="The state bucketing of both platforms (docs/baseline.md): the paper's "
                    "source's round() bins, or the edges tuned on the float baseline.")
-@click.option("--network", default=None,
+@click.option("--network", default=None, type=click.Path(), shell_complete=complete_network,
               help="The VM's Q-learning network (default: the discretization's, "
                    "programs/qlearn.yaml or programs/qlearn-tuned.yaml).")
 @click.option("--seeding", type=click.Choice(runner.SEEDINGS), default="paired",
@@ -73,10 +75,11 @@ def needs_plot(module: str, what: str, *notes: str) -> None:
               help="The dask scheduler (tcp://host:8786) for --executor dask.")
 @click.option("--progress/--no-progress", default=None,
               help="A progress bar on stderr (default: when stderr is a terminal).")
+@diag_format_option
 @guarded
 def experiment_cmd(agents, budgets, platforms, out_dir, workers, seed, trials,
                    discretization, network, seeding, ties, cpu_switches, chunk, executor,
-                   scheduler, progress):
+                   scheduler, progress, diag_format):
     """Train fresh agents for each budget on each platform, judge each in CartPole-v0,
     and append one row per agent to OUT/agents.csv (resumable: run the same command
     again after an interruption).  Summarise with `ucc report OUT`."""
@@ -186,9 +189,10 @@ def _run(params, out, done_rows, workers, executor, scheduler, client, chunk, pr
 
 @click.command("report", context_settings=CONTEXT)
 @click.argument("folder", type=click.Path(file_okay=False))
-@click.option("--md", "md_path", default=None, help="Write the table here "
+@click.option("--md", "md_path", default=None, type=click.Path(dir_okay=False),
+              help="Write the table here "
               "(default FOLDER/report.md).")
-@click.option("--figure", "fig_path", default=None,
+@click.option("--figure", "fig_path", default=None, type=click.Path(dir_okay=False),
               help="Write the Fig. 5-like PNG here (default FOLDER/figures/fig5.png).")
 @click.option("--no-figures", is_flag=True, help="Only the table.")
 @click.option("--against", "against", default=None, type=click.Path(file_okay=False),
@@ -199,8 +203,9 @@ def _run(params, out, done_rows, workers, executor, scheduler, client, chunk, pr
 @click.option("--drop-bad-rows", is_flag=True,
               help="Leave out rows of agents.csv that are not valid (repeated agents, "
                    "garbage), with a warning naming each line, instead of refusing.")
+@diag_format_option
 @guarded
-def report_cmd(folder, md_path, fig_path, no_figures, against, drop_bad_rows):
+def report_cmd(folder, md_path, fig_path, no_figures, against, drop_bad_rows, diag_format):
     """The paper's metrics per platform and budget from FOLDER/agents.csv: a Markdown
     table (stdout and FOLDER/report.md) beside the paper's numbers, and Fig. 5-like
     PNG panels with 95% intervals."""
@@ -220,16 +225,18 @@ def report_cmd(folder, md_path, fig_path, no_figures, against, drop_bad_rows):
     except OSError as e:
         raise fail("E0930", f"{e.filename or folder}: cannot write: {e.strerror or e}") \
             from None
-    code = "W0931"
-    for line, reason in dropped or ():
-        click.echo(f"{Path(folder) / 'agents.csv'}:{line}: warning[{code}]: row left out: "
-                   f"{reason}", err=True)
+    if dropped:
+        from ..diag import Diagnostic, Span
+        csv_path = str(Path(folder) / "agents.csv")
+        emit([Diagnostic("warning", "W0931", f"row left out: {reason}", Span(csv_path, line, 1))
+              for line, reason in dropped], diag_format)
     click.echo(text)
 
 
 @click.command("render", context_settings=CONTEXT)
-@click.argument("policy_path", metavar="POLICY.json")
-@click.option("-o", "--out", "out_path", required=True, help="The GIF to write.")
+@click.argument("policy_path", metavar="POLICY.json", type=click.Path(allow_dash=True))
+@click.option("-o", "--out", "out_path", required=True, type=click.Path(dir_okay=False),
+              help="The GIF to write.")
 @click.option("--env", "env_id", type=click.Choice(ENVS), default="CartPole-v0",
               show_default=True, help="gymnasium's CartPole or the VM's ucc/CartPole.")
 @click.option("--random", "random_fraction", type=click.FloatRange(0.0, 1.0), default=0.0,
@@ -241,11 +248,16 @@ def report_cmd(folder, md_path, fig_path, no_figures, against, drop_bad_rows):
 @click.option("--fps", type=click.IntRange(1, 50), default=50, show_default=True)
 @click.option("--scale", type=click.FloatRange(0.1, 2.0), default=0.5, show_default=True,
               help="Frame size relative to the environment's 600 x 400.")
+@stdin_filename_option
+@diag_format_option
 @guarded
-def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, fps, scale):
-    """Write an animated GIF of one episode of POLICY.json (greedy, ties at random)."""
+def render_cmd(policy_path, out_path, env_id, random_fraction, seed, max_steps, fps, scale,
+               stdin_filename, diag_format):
+    """Write an animated GIF of one episode of POLICY.json ('-': stdin; greedy, ties at
+    random)."""
     from ..experiment.render import episode_frames, save_gif
-    policy = load_policy(policy_path)
+    check_stdin_filename([policy_path], stdin_filename)
+    policy = load_policy(policy_path, stdin_filename)
     out = Path(out_path)
     if out.suffix.lower() != ".gif":
         raise fail("E0911", f"-o {out_path}: the output must be a .gif file")

@@ -8,11 +8,8 @@ from pathlib import Path
 import click
 
 from ..diag import Diagnostic, DiagnosticError
-from . import CONTEXT, UserError, diag_format_option, emit, guarded, read_source, \
-    write_output
-
-
-STDIN = "<stdin>"       # the name of standard input in diagnostics
+from . import (CONTEXT, STDIN, UserError, check_stdin_filename, diag_format_option, emit,
+               guarded, input_name, read_source, stdin_filename_option, write_output)
 
 
 def sources(paths) -> list[str]:
@@ -34,13 +31,15 @@ def diff(path: str, old: str, new: str) -> str:
 
 
 @click.command(context_settings=CONTEXT)
-@click.argument("files", nargs=-1, required=True, metavar="FILE...")
+@click.argument("files", nargs=-1, required=True, metavar="FILE...",
+                type=click.Path(allow_dash=True))
 @click.option("--check", is_flag=True,
               help="Change nothing: print a diff of each file that would change and exit "
                    "1 if any would (for CI and pre-commit).")
+@stdin_filename_option
 @diag_format_option
 @guarded
-def fmt(files, check, diag_format):
+def fmt(files, check, stdin_filename, diag_format):
     """Format .uc sources in place, in ucc's one layout (a FOLDER: its .uc files).
 
     Only spaces change: every token, comment and line break stays, so a formatted
@@ -48,20 +47,16 @@ def fmt(files, check, diag_format):
     to standard output. A file that does not parse is reported and left as it is.
     The style rules are in docs/editors.md.
     """
-    from ..diag import SOURCES
     from ..editor.fmt import format_source
+    check_stdin_filename(files, stdin_filename)
     diags: list[Diagnostic] = []
     changed: list[str] = []
     failed = 0
     paths = sources(files)
     for path in paths:
         try:
-            if path == "-":
-                old = sys.stdin.read()
-                SOURCES.add(STDIN, old)
-            else:
-                old = read_source(path, keep_line_ends=True)
-            new = format_source(old, STDIN if path == "-" else path)
+            old = read_source(path, stdin_filename, keep_line_ends=True)
+            new = format_source(old, input_name(path, stdin_filename))
         except (DiagnosticError, UserError) as e:
             diags.extend(e.diagnostics)
             failed += 1
@@ -70,7 +65,7 @@ def fmt(files, check, diag_format):
             changed.append(path)
             if check:
                 click.echo(diff(path, old, new), nl=False)
-        if path == "-" and not check:
+        if path == STDIN and not check:
             write_output("-", new)
         elif new != old and not check:
             write_output(path, new)
