@@ -122,11 +122,11 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
     w("#")
     w(f"#   ucc run programs/{name} --updates 50000 --seed 1 --save-policy p.json")
     w("description: on-chip tabular Q-learning of CartPole (train"
-      + (", fresh read)" if fresh else ", exact write)" if exact else
+      + (", beyond the paper: docs/beyond.md)" if plus else
+         ", fresh read)" if fresh else ", exact write)" if exact else
          ", epsilon from the last episode)" if variant == "-eps-last" else
          ", no early stop)" if variant == "-no-stop" else
-         ", xorshift exploration)" if variant == "-xorshift" else
-         ", beyond the paper)" if plus else ")"))
+         ", xorshift exploration)" if variant == "-xorshift" else ")"))
     w("steps: 450000                    # 50,000 turns of the nine-step loop (the paper's peak)")
     w("seed: 1")
     w("")
