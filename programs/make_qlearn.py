@@ -122,7 +122,7 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
     w("#")
     w(f"#   ucc run programs/{name} --updates 50000 --seed 1 --save-policy p.json")
     w("description: on-chip tabular Q-learning of CartPole (train"
-      + (", beyond the paper: docs/beyond.md)" if plus else
+      + (", beyond the paper, docs/beyond.md)" if plus else
          ", fresh read)" if fresh else ", exact write)" if exact else
          ", epsilon from the last episode)" if variant == "-eps-last" else
          ", no early stop)" if variant == "-no-stop" else

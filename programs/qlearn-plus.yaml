@@ -11,7 +11,7 @@
 #   theta_dot T: [-1434, -1147, -860, -573, -287, 0, 287, 573, 860, 1147, 1434]
 #
 #   ucc run programs/qlearn-plus.yaml --updates 50000 --seed 1 --save-policy p.json
-description: on-chip tabular Q-learning of CartPole (train, beyond the paper: docs/beyond.md)
+description: on-chip tabular Q-learning of CartPole (train, beyond the paper, docs/beyond.md)
 steps: 450000                    # 50,000 turns of the nine-step loop (the paper's peak)
 seed: 1
 
