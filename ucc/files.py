@@ -15,6 +15,9 @@ import stat
 from typing import IO
 
 
+MAX_SOURCE_BYTES = 262_144     # a .uc source: 256 KiB, far beyond any neuron program
+
+
 class FileTooLarge(OSError):
     """An input larger than its cap."""
 

@@ -104,8 +104,7 @@ def compile_file_cached(path: str, profile: Profile, include_dirs=()) -> Object:
 
 
 def _read(path: str) -> bytes | None:
-    from .files import read_regular
-    from .lower.program import MAX_SOURCE_BYTES
+    from .files import MAX_SOURCE_BYTES, read_regular
     try:
         return read_regular(path, MAX_SOURCE_BYTES)
     except (OSError, ValueError):

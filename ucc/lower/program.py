@@ -17,7 +17,7 @@ from ..check.reachability import check_reachability
 from ..check.names import check_unexpanded_fn
 from ..check.unsupported import check_module
 from ..diag import SOURCES, Diagnostic, DiagnosticError, Span
-from ..files import FileTooLarge, read_regular
+from ..files import MAX_SOURCE_BYTES, FileTooLarge, read_regular
 from ..ir import Label, LoweredProgram, MInstr
 from ..isa.kernels import Scalar
 from ..isa.table import BY_NAME, MNEMONICS
@@ -30,8 +30,6 @@ from .decls import DeclMixin
 from .expr import ExprMixin
 from .scope import RAW_REG, RegAlloc, Scopes
 from .stmt import StmtMixin
-
-MAX_SOURCE_BYTES = 262_144     # 256 KiB: far beyond any neuron program (<= program_words)
 
 
 class Lowerer(ConstMixin, ExprMixin, StmtMixin, DeclMixin):
