@@ -67,6 +67,7 @@ COMMANDS: dict[str, str] = {
     "cache": "ucc.cli.cache:cache_cmd",
 }
 
+EXIT_INTERRUPTED = 130
 MAX_READ_BYTES = 16 << 20      # refuse to slurp huge files (the front end's limit is lower)
 
 # every command's context (also when a command is invoked on its own, as tests do: click
@@ -122,8 +123,9 @@ def guarded(fn: Callable) -> Callable:
             stdout_closed()
         except OSError as e:
             emit([Diagnostic("error", "E0910", _os_message(e))], fmt)
-        except KeyboardInterrupt:
-            raise click.Abort() from None
+        except KeyboardInterrupt:        # Ctrl-C: the shell's convention, 128 + SIGINT
+            click.echo("ucc: interrupted", err=True)
+            sys.exit(EXIT_INTERRUPTED)
         except Exception as e:   # noqa: BLE001 - never a traceback for a user
             if os.environ.get("UCC_TRACEBACK"):
                 raise
