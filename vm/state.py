@@ -88,6 +88,15 @@ class ConnState:
         self.refresh(net)
         self.clips = np.zeros(agents, dtype=I64)
 
+    @property
+    def Wt(self) -> np.ndarray:
+        """The static W transposed, as float64, for the batched engine's product; made
+        on first use (the C engines never need it: for a dense layer of 16.7M synapses
+        it is 134 MB)."""
+        if self._Wt is None:
+            self._Wt = np.ascontiguousarray(self.W.T.astype(np.float64))
+        return self._Wt
+
     def refresh(self, net: Network) -> None:
         """Recompute derived views after a static weight matrix changed."""
         p = net.profile
@@ -95,8 +104,8 @@ class ConnState:
         bound = pre * (1 << (p.weight_bits - 1)) * (1 << (p.payload_bits - 1))
         self.exact_f64 = not self.conn.plastic and bound < (1 << 53)
         self.gather = None
+        self._Wt = None
         if not self.conn.plastic:
-            self.Wt = np.ascontiguousarray(self.W.T.astype(np.float64))
             if (self.mask.sum(axis=1) <= 1).all():
                 # at most one synapse per post neuron (one_to_one, ring): a gather
                 src = np.where(self.mask.any(axis=1), self.mask.argmax(axis=1), 0)

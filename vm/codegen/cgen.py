@@ -94,7 +94,11 @@ class Layout:
 
 POP_FIELDS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "traces", "ovf",
               "acc_clips", "trace_clips", "idle", "dirty", "sdirty")
-CONN_FIELDS = ("W", "T", "clips", "D", "TX", "TY") + tuple(f"H_{n}" for n in TRACE_NAMES)
+# the synapse tables (int32, from synapse_tables): pointer-table slots, so a connection
+# of millions of synapses costs the C compiler nothing
+TABLES = ("ptr", "post", "flat", "pre", "sj", "si")
+CONN_FIELDS = (("W", "T", "clips", "D", "TX", "TY") + tuple(f"H_{n}" for n in TRACE_NAMES)
+               + tuple(f"t_{t}" for t in TABLES))
 
 
 def trace_index(op, traces: int) -> int:
@@ -352,6 +356,44 @@ def generate(net, pops: list, conns: list) -> tuple[str, Layout]:
     return "\n".join(out) + "\n", L
 
 
+def synapse_tables(mask, plastic: bool = True) -> dict:
+    """A (post, pre) mask's synapses as int32 arrays: ``ptr``, ``post``, ``flat`` (grouped
+    by pre, posts ascending: what csr gives), ``pre`` (the pre neurons with synapses),
+    and for a plastic connection ``sj``, ``si`` (every synapse in (post, pre) order, for
+    learning; one zero otherwise).  Every array has one element at least: a zero-length
+    array has no address to pass."""
+    import numpy as np
+    mask = np.asarray(mask, dtype=bool)
+    Q, Pn = mask.shape
+    if Q * Pn >= 1 << 31:
+        raise CodegenError(f"a connection of {Q:,} x {Pn:,} is too large for 32-bit "
+                           f"synapse indices")
+
+    def i32(v):
+        return np.ascontiguousarray(v if len(v) else np.zeros(1), dtype=np.int32)
+
+    counts = mask.sum(axis=0)
+    ptr = np.zeros(Pn + 1, np.int64)
+    np.cumsum(counts, out=ptr[1:])
+    if mask.all():                                  # dense: no index arrays to search
+        post = np.tile(np.arange(Q, dtype=np.int32), Pn)
+        pre_of = np.repeat(np.arange(Pn, dtype=np.int32), Q)
+    else:
+        pre_of, post = (i32(v) for v in np.nonzero(mask.T))    # by pre, then post
+    out = {"ptr": i32(ptr), "post": i32(post), "pre": i32(np.nonzero(counts)[0])}
+    flat = post.astype(np.int32)
+    flat *= Pn
+    flat += pre_of
+    out["flat"] = flat
+    del pre_of
+    if plastic:
+        sj, si = np.nonzero(mask)                   # by post, then pre
+        out.update(sj=i32(sj), si=i32(si))
+    else:
+        out.update(sj=i32([]), si=i32([]))
+    return out
+
+
 def csr(mask, by: str):
     """Synapses of a (post, pre) mask grouped by pre (by='pre') as (ptr, post, flat)."""
     Q, Pn = mask.shape
@@ -373,25 +415,14 @@ def carray(ctype: str, name: str, vals: list[int]) -> str:
 def _agent_function(net, pops, conns, pindex, prof, S) -> str:
     o: list[str] = []
     np_ = len(pops)
-    # synapse tables
-    for c, cs in enumerate(conns):
-        ptr, post, flat = csr(cs.conn.mask, "pre")
-        o.append(carray("int32_t", f"c{c}_ptr", ptr))
-        o.append(carray("int32_t", f"c{c}_post", post))
-        o.append(carray("int32_t", f"c{c}_flat", flat))
-        # the pre-synaptic neurons that have synapses at all (gate fan-outs use one)
-        o.append(carray("int32_t", f"c{c}_pre", [i for i in range(len(ptr) - 1)
-                                                 if ptr[i + 1] > ptr[i]]))
-        if cs.conn.plastic:
-            Q, Pn = cs.conn.mask.shape
-            sj, si = [], []
-            for j in range(Q):
-                for i in range(Pn):
-                    if cs.conn.mask[j, i]:
-                        sj.append(j)
-                        si.append(i)
-            o.append(carray("int32_t", f"c{c}_sj", sj))
-            o.append(carray("int32_t", f"c{c}_si", si))
+    # synapse tables: slots of the pointer table (synapse_tables), bound before a run
+    for c in range(len(conns)):
+        o.append("static const int32_t " + ", ".join(f"*c{c}_{t}" for t in TABLES) + ";")
+    o.append("static void bind_tables(void **P) {")
+    for c in range(len(conns)):
+        o += [f"  c{c}_{t} = (const int32_t *)P[{S[('conn', c)]['t_' + t]}];" for t in TABLES]
+    o.append("  (void)P;")
+    o.append("}")
     # injections of the network file, by step
     injs = sorted(net.injects, key=lambda x: x.step)
     o.append("static int agent(void **P, i64 A, i64 a, i64 step0, i64 nsteps, int par, "
@@ -692,6 +723,7 @@ int ucc_run(void **P, const i64 *io, i64 *faults) {
   int nt = (int)io[3]; if (nt < 1) nt = 1;
   int bad = 0;
   g_skip = (int)io[6];
+  bind_tables(P);
 #ifdef _OPENMP
   #pragma omp parallel for schedule(dynamic, 64) num_threads(nt) if (nt > 1 && A >= 128) reduction(|:bad)
 #endif

@@ -196,6 +196,9 @@ class CompiledEngine:
                       "sdirty": np.ones((A, 2), np.uint8)}
             self.aux.append(ps_aux)
         self.caux = [self._conn_arrays(cs) for cs in self.conns]
+        for cs, aux in zip(self.conns, self.caux):       # the synapse tables (int32)
+            aux.update({f"t_{k}": v for k, v in
+                        cgen.synapse_tables(cs.conn.mask, cs.conn.plastic).items()})
         self.seeds = np.array([int(s) & ((1 << 64) - 1) for s in state.seeds], dtype=np.uint64)
         self.hp = np.zeros(max(len(self.pops), 1), np.uint8)
         self.io = np.zeros(9, I64)              # (io[8]: vm.engines.lanes, refused blocks only)
@@ -208,7 +211,7 @@ class CompiledEngine:
         ptrs = (ctypes.c_void_p * max(len(layout.slots), 1))()
         for s, key in enumerate(layout.slots):
             arr = self._array(key)
-            if not (arr.flags.c_contiguous and arr.dtype.itemsize in (1, 8)):
+            if not (arr.flags.c_contiguous and arr.dtype.itemsize in (1, 4, 8)):
                 raise cgen.CodegenError(f"state array {key} is not C-contiguous")
             keep.append(arr)
             ptrs[s] = arr.ctypes.data
@@ -241,7 +244,7 @@ class CompiledEngine:
         else:
             cs = self.conns[idx]
             arr = self.caux[idx][f] if f in self.caux[idx] else getattr(cs, f)
-        if arr.dtype == np.bool_:
+        if arr.dtype == np.bool_ or (arr.dtype == np.int32 and f.startswith("t_")):
             return arr
         if arr.dtype != I64 and arr.dtype != np.uint8:
             raise cgen.CodegenError(f"state array {key} has dtype {arr.dtype}")
