@@ -377,15 +377,14 @@ def synapse_tables(mask, plastic: bool = True) -> dict:
     np.cumsum(counts, out=ptr[1:])
     if mask.all():                                  # dense: no index arrays to search
         post = np.tile(np.arange(Q, dtype=np.int32), Pn)
-        pre_of = np.repeat(np.arange(Pn, dtype=np.int32), Q)
+        flat = (np.arange(Q, dtype=np.int32)[None, :] * np.int32(Pn)
+                + np.arange(Pn, dtype=np.int32)[:, None]).ravel()
     else:
         pre_of, post = (i32(v) for v in np.nonzero(mask.T))    # by pre, then post
-    out = {"ptr": i32(ptr), "post": i32(post), "pre": i32(np.nonzero(counts)[0])}
-    flat = post.astype(np.int32)
-    flat *= Pn
-    flat += pre_of
-    out["flat"] = flat
-    del pre_of
+        flat = post * np.int32(Pn) + pre_of
+        del pre_of
+    out = {"ptr": i32(ptr), "post": i32(post), "pre": i32(np.nonzero(counts)[0]),
+           "flat": i32(flat)}
     if plastic:
         sj, si = np.nonzero(mask)                   # by post, then pre
         out.update(sj=i32(sj), si=i32(si))

@@ -47,7 +47,8 @@ from ..faults import PORT_CODE
 from .cblock import CBlock
 from .cgen import (CONN_FIELDS, HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
                    kernel, lit, pointer_table, trace_index, written_before_read)
-from .lanes_step import RUNNER, emit_block, emit_tables, emit_transfer, probe_rows
+from .lanes_step import (RUNNER, STATIC_TABLES, emit_block, emit_tables, emit_transfer,
+                         probe_rows)
 from .plan import Buf, ConnPlan, PopPlan
 from .width import Width, accumulator_plan, fits32, native32, uniform_ports
 
@@ -361,6 +362,10 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
            FAULTS_MACRO]
     for cp in cplans:
         out.extend(emit_tables(cp))
+    out.append("static void bind_tables(void **P) {")
+    out += [f"  c{cp.c}_{t} = (const int32_t *)P[{S[('conn', cp.c)]['t_' + t]}];"
+            for cp in cplans if not cp.plastic for t in STATIC_TABLES]
+    out += ["  (void)P;", "}"]
     for pp in pplans:
         out.append(f"#define KPOP {pp.k}")
         out.extend(_pop_function(pp, prof, kern))

@@ -259,8 +259,21 @@ def _bound_acc(pp: PopPlan, prof) -> list[str]:
     return o
 
 
+STATIC_TABLES = ("ptr", "post", "flat", "pre")
+
+
 def emit_tables(cp: ConnPlan) -> list[str]:
+    """A connection's synapse tables.  A static connection's are pointers, bound from the
+    pointer table at the start of a run (bind_tables: cgen.synapse_tables' arrays, so a
+    layer of millions of synapses costs the C++ compiler nothing); a plastic one's are
+    literals (their lane-synapse order is the plan's)."""
     c = cp.c
+    if not cp.plastic:
+        o = ["static const int32_t " + ", ".join(f"*c{c}_{t}" for t in STATIC_TABLES) + ";"]
+        if cp.post.accu[int(cp.cn.post_port)]:      # into a uniform port: row 0, per pre
+            o.append(carray("int32_t", f"c{c}_u0", [i if cp.cn.mask[0, i] else -1
+                                                      for i in range(cp.Pn)]))
+        return o
     ptr, post, flat = csr(cp.cn.mask, "pre")
     o = [carray("int32_t", f"c{c}_ptr", ptr), carray("int32_t", f"c{c}_post", post),
          carray("int32_t", f"c{c}_flat", flat),
@@ -503,6 +516,7 @@ extern "C" int ucc_run(void **P, const i64 *io, i64 *faults) {
   int nt = (int)io[3]; if (nt < 1) nt = 1;
   int bad = 0;
   g_skip = (int)io[6];
+  bind_tables(P);
   if (io[7]) prefault(P, A);
 #if LANE_BITS == 32
   if (!ranges_call(P, A)) return OUT_OF_RANGE;   /* a weight int32 lanes cannot hold */

@@ -96,14 +96,29 @@ class PopPlan:
 
 
 class ConnPlan:
+    @property
+    def syn(self) -> list[tuple[int, int]]:
+        """The synapses as (post, pre) in row-major order; made on first use (a static
+        connection's generated code never needs the list)."""
+        if self._syn is None:
+            import numpy as np
+            self._syn = [(int(j), int(i)) for j, i in zip(*np.nonzero(self.cn.mask))]
+        return self._syn
+
+    @property
+    def sidx(self) -> dict[tuple[int, int], int]:
+        """(post, pre) -> the synapse's index in :attr:`syn`."""
+        if self._sidx is None:
+            self._sidx = {ji: s for s, ji in enumerate(self.syn)}
+        return self._sidx
+
     def __init__(self, c, cs, buf: Buf, pre: PopPlan, post: PopPlan, T: int):
         self.c, self.cs, self.cn = c, cs, cs.conn
         self.pre, self.post = pre, post
         self.plastic = cs.conn.plastic
         mask = cs.conn.mask
         self.Q, self.Pn = mask.shape
-        self.syn = [(j, i) for j in range(self.Q) for i in range(self.Pn) if mask[j, i]]
-        self.sidx = {ji: s for s, ji in enumerate(self.syn)}
+        self._syn = self._sidx = None
         if self.plastic:
             n = len(self.syn)
             self.W = buf.take(n)

@@ -17,6 +17,8 @@ from __future__ import annotations
 import dataclasses
 from typing import NamedTuple
 
+import numpy as np
+
 from ucc.isa.kernels import Magnitude
 
 from .cgen import CodegenError
@@ -140,11 +142,14 @@ def accumulator_plan(net, pops, conns, prof) -> AccPlan:
         else:
             # the bound ranges_call checks is per weight (the host may write weights), so
             # a row's sum is bounded by the synapses' count times their weights' bound
-            W = cs.W.astype(object)
-            used = [int(v) for v in W[cn.mask]] + ([0] if not cn.mask.all() else [])
-            w = max((abs(v) for v in W[cn.mask]), default=0)      # |w| bound
-            wrange[c] = wr = (min(used, default=0), max(used, default=0))
-        n = max(int(cn.mask[j].sum()) for j in range(cn.mask.shape[0])) if cn.mask.size else 0
+            dense = cn.mask.all()
+            used = np.asarray(cs.W) if dense else np.asarray(cs.W)[cn.mask]   # no copy
+            if not dense:
+                used = np.append(used, 0)
+            lo_w, hi_w = (int(used.min()), int(used.max())) if used.size else (0, 0)
+            w = max(-lo_w, hi_w, 0) if cn.mask.any() else 0       # |w| bound
+            wrange[c] = wr = (lo_w, hi_w)
+        n = int(cn.mask.sum(axis=1).max()) if cn.mask.size else 0
         key = (k2, int(cn.post_port))
         b = pay.get((k1, int(cn.pre_port)), 0)
         total[key] = total.get(key, 0) + w * n * b
