@@ -97,6 +97,13 @@ POP_FIELDS = ("regs", "acc", "pending", "out0", "out1", "sent0", "sent1", "trace
 # the synapse tables (int32, from synapse_tables): pointer-table slots, so a connection
 # of millions of synapses costs the C compiler nothing
 TABLES = ("ptr", "post", "flat", "pre", "sj", "si")
+# up to this many synapses a connection's tables are C literals (the compiler sees their
+# values and sizes); above it, pointer-table arrays bound at the start of a run
+LITERAL_SYNAPSES = 4096
+
+
+def literal_tables(mask) -> bool:
+    return int(mask.sum()) <= LITERAL_SYNAPSES
 CONN_FIELDS = (("W", "T", "clips", "D", "TX", "TY") + tuple(f"H_{n}" for n in TRACE_NAMES)
                + tuple(f"t_{t}" for t in TABLES))
 
@@ -414,11 +421,18 @@ def carray(ctype: str, name: str, vals: list[int]) -> str:
 def _agent_function(net, pops, conns, pindex, prof, S) -> str:
     o: list[str] = []
     np_ = len(pops)
-    # synapse tables: slots of the pointer table (synapse_tables), bound before a run
-    for c in range(len(conns)):
-        o.append("static const int32_t " + ", ".join(f"*c{c}_{t}" for t in TABLES) + ";")
+    # synapse tables: literals for a small connection; for a large one, slots of the
+    # pointer table (synapse_tables), bound before a run
+    bound = []
+    for c, cs in enumerate(conns):
+        if literal_tables(cs.conn.mask):
+            t = synapse_tables(cs.conn.mask, cs.conn.plastic)
+            o += [carray("int32_t", f"c{c}_{k}", t[k].tolist()) for k in TABLES]
+        else:
+            o.append("static const int32_t " + ", ".join(f"*c{c}_{t}" for t in TABLES) + ";")
+            bound.append(c)
     o.append("static void bind_tables(void **P) {")
-    for c in range(len(conns)):
+    for c in bound:
         o += [f"  c{c}_{t} = (const int32_t *)P[{S[('conn', c)]['t_' + t]}];" for t in TABLES]
     o.append("  (void)P;")
     o.append("}")

@@ -45,7 +45,7 @@ from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 from .. import semantics as sem
 from ..faults import PORT_CODE
 from .cblock import CBlock
-from .cgen import (CONN_FIELDS, HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
+from .cgen import (CONN_FIELDS, literal_tables, HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
                    kernel, lit, pointer_table, trace_index, written_before_read)
 from .lanes_step import (RUNNER, STATIC_TABLES, emit_block, emit_tables, emit_transfer,
                          probe_rows)
@@ -364,7 +364,8 @@ def generate(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]
         out.extend(emit_tables(cp))
     out.append("static void bind_tables(void **P) {")
     out += [f"  c{cp.c}_{t} = (const int32_t *)P[{S[('conn', cp.c)]['t_' + t]}];"
-            for cp in cplans if not cp.plastic for t in STATIC_TABLES]
+            for cp in cplans if not cp.plastic and not literal_tables(cp.cn.mask)
+            for t in STATIC_TABLES]
     out += ["  (void)P;", "}"]
     for pp in pplans:
         out.append(f"#define KPOP {pp.k}")

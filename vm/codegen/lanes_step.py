@@ -11,7 +11,7 @@ from ucc.isa.kernels import I64_MAX, I64_MIN, C, CVal
 
 from .. import semantics as sem
 from .cblock import CBlock
-from .cgen import CodegenError, carray, csr, injection_neurons, lit
+from .cgen import CodegenError, carray, csr, injection_neurons, lit, literal_tables
 from .lanes_learn import learn_epochs_stage, learn_stage
 from .plan import Buf, ConnPlan, PopPlan
 from .width import PENDING_BOUND
@@ -268,7 +268,7 @@ def emit_tables(cp: ConnPlan) -> list[str]:
     layer of millions of synapses costs the C++ compiler nothing); a plastic one's are
     literals (their lane-synapse order is the plan's)."""
     c = cp.c
-    if not cp.plastic:
+    if not cp.plastic and not literal_tables(cp.cn.mask):
         o = ["static const int32_t " + ", ".join(f"*c{c}_{t}" for t in STATIC_TABLES) + ";"]
         if cp.post.accu[int(cp.cn.post_port)]:      # into a uniform port: row 0, per pre
             o.append(carray("int32_t", f"c{c}_u0", [i if cp.cn.mask[0, i] else -1
