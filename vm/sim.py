@@ -129,6 +129,7 @@ class Simulation:
                 if engine != "auto":
                     raise
                 self.fallbacks.append((name, str(e)))
+        # neuron probes: per key, the (steps, agents, neurons) int32 chunks recorded so far
         self._records: dict[str, list[np.ndarray]] = {p.key: [] for p in self.probes}
         # connection probes: per key, the (steps, values) chunks of each run() call
         self._samples: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {
@@ -148,7 +149,7 @@ class Simulation:
     def _step(self) -> None:
         self.engine.step()
         for p in self.probes:
-            self._records[p.key].append(self._read(p).astype(np.int32))
+            self._records[p.key].append(self._read(p).astype(np.int32)[None])
 
     def run(self, steps: int, progress=None) -> None:
         """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step.
@@ -234,7 +235,7 @@ class Simulation:
                 else:
                     arrs, fault = probed(k, self.probes)
                     for p, a in zip(self.probes, arrs):
-                        self._records[p.key].extend(a)
+                        self._records[p.key].append(a)      # one (k, agents, n) chunk
                     if fault is not None:
                         raise fault
                 done += k
@@ -354,7 +355,8 @@ class Simulation:
         for p in self.probes:
             rec = self._records[p.key]
             size = self.net.populations[p.pop].size
-            out[p.key] = np.stack(rec) if rec else np.zeros((0, self.agents, size), np.int32)
+            out[p.key] = (rec[0] if len(rec) == 1 else np.concatenate(rec) if rec else
+                          np.zeros((0, self.agents, size), np.int32))
         return out
 
     def connection_probe_arrays(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
