@@ -94,3 +94,14 @@ def test_an_experiment_record_that_is_special(tmp_path, special):
                                       "--agents", "1", "--budgets", "100", "--trials", "1",
                                       "--workers", "1"])
     assert r.exit_code == 1 and "E0930" in r.output, r.output
+
+
+@pytest.mark.parametrize("special", SPECIALS)
+def test_an_experiment_network_that_is_special(tmp_path, special):
+    make_special(tmp_path / "net.yaml", special)
+    with deadline(10):
+        r = CliRunner().invoke(main, ["experiment", "--out", str(tmp_path / "exp"),
+                                      "--platform", "vm", "--agents", "1", "--budgets", "100",
+                                      "--network", str(tmp_path / "net.yaml")])
+    assert r.exit_code == 1 and "E0999" not in r.output, r.output
+    assert not (tmp_path / "exp").exists()

@@ -170,3 +170,11 @@ def test_cpu_baseline_trains_with_either(tmp_path):
         Config(discretization="paper", theta_edges=[-1, -.5, 0, .5, 1]).bins()
     write(tmp_path / "p.json", pol)
     assert json.loads((tmp_path / "p.json").read_text())["discretization"] == "paper"
+
+
+def test_a_config_trains_with_its_discretizations_edges():
+    """Config(discretization=NAME) without edges of its own bins with NAME's edges, for
+    every named discretization (narrow's differ from the tuned defaults)."""
+    from ucc.baseline.qlearn import Config
+    for name in D.NAMES:
+        assert Config(discretization=name).bins().edges == D.get(name).edges, name

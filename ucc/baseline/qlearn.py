@@ -130,9 +130,9 @@ class Config:
             raise ValueError(f"resets must be one of {', '.join(RESETS)}, not "
                              f"{self.resets!r}")
         d = D.get(self.discretization)
-        if d.theta.kind != "digitize" and (self.theta_edges == DEFAULT_THETA_EDGES
-                                           and self.theta_dot_edges == DEFAULT_THETA_DOT_EDGES):
-            self.theta_edges, self.theta_dot_edges = d.edges     # its fixed edges
+        if (self.theta_edges == DEFAULT_THETA_EDGES
+                and self.theta_dot_edges == DEFAULT_THETA_DOT_EDGES):
+            self.theta_edges, self.theta_dot_edges = d.edges     # the discretization's own
 
     def bins(self) -> D.Discretization:
         """The discretization trained with: tuned over these edges, or paper."""
