@@ -18,12 +18,13 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER_LEVERS = {"reward": 8, "q_init": -127, "stochastic": False, "theta_dot_L": 0.5}
+PAPER_LEVERS = {"reward": 8, "q_init": -127, "stochastic": False, "discretization": "tuned"}
 # a lever's value in qlearn-plus.yaml; "exact" is the exact write (no value)
-LEVERS = {"exact": None, "stochastic": True, "reward": 4, "q_init": 0, "theta_dot_L": 0.35}
+LEVERS = {"exact": None, "stochastic": True, "reward": 4, "q_init": 0,
+          "discretization": "narrow"}
 NAMES = {"exact": "exact write", "stochastic": "stochastic rounding of U",
          "reward": "reward ±4 (relay weight 4, not 8)", "q_init": "Q from 0 (not −127)",
-         "theta_dot_L": "θ̇ edges over ±0.35 (not ±0.5)"}
+         "discretization": "θ̇ edges over ±0.35 (not ±0.5)"}
 
 
 def _generator():
@@ -39,12 +40,14 @@ def _vm_row(label: str, exact: bool, levers: dict, work: Path, workers: int) -> 
     from ucc.experiment.runner import read_rows
     name = f"{len(list(work.iterdir()))}"
     net = ROOT / "programs" / f".beyond-{name}.yaml"      # beside the programs it names
-    _generator().main(net, exact=exact, discretization="tuned", plus=levers)
+    levers = dict(levers)
+    disc = levers.pop("discretization")
+    _generator().main(net, exact=exact, discretization=disc, plus=levers)
     out = work / name
     try:
         cost = _map(net)
         subprocess.run([sys.executable, "-m", "ucc", "experiment", "--platform", "vm",
-                        "--budgets", "50000", "--discretization", "tuned", "--network",
+                        "--budgets", "50000", "--discretization", disc, "--network",
                         str(net), "--out", str(out), "--workers", str(workers),
                         "--no-progress"], check=True, capture_output=True, cwd=ROOT)
     finally:
@@ -89,9 +92,8 @@ def ablation(workers: int) -> None:
 
 
 def _cpu_configs() -> dict:
-    from ucc.baseline.qlearn import theta_dot_edges
-    plus = dict(theta_dot_edges=theta_dot_edges(LEVERS["theta_dot_L"]),
-                reward=LEVERS["reward"], q_init=LEVERS["q_init"])
+    plus = dict(discretization=LEVERS["discretization"], reward=LEVERS["reward"],
+                q_init=LEVERS["q_init"])
     chip = dict(clamp=True, int_round="nearest", fixed_cartpole=True, lcg=True)
     return {"float64 baseline (tuned edges)": {},
             "float64 + plus's reward, Q start, θ̇ edges": plus,
@@ -104,7 +106,8 @@ def _cpu_agent(args) -> float:
     from ucc.baseline.evaluate import evaluate
     from ucc.baseline.qlearn import Config, train
     name, seed = args
-    r = train(Config(updates=50_000, discretization="tuned", **_cpu_configs()[name]), seed)
+    cfg = {"discretization": "tuned"} | _cpu_configs()[name]
+    r = train(Config(updates=50_000, **cfg), seed)
     return evaluate(r.policy(), 100, seed=1_000_000 + seed).mean
 
 

@@ -82,8 +82,6 @@ def main(out: Path, exact: bool = False, fresh: bool = False,
                          ((40503, 777), (69069, 4242))))
     rng = "_xorshift" if xorshift else ""
     d = D.get(discretization)
-    if "theta_dot_L" in plus:
-        d = d.with_edges(list(d.theta.edges), list(D.tuned_theta_dot_edges(plus["theta_dot_L"])))
     th, om = bins(d.theta), bins(d.theta_dot)
     cells = [(t, o) for t in th for o in om]          # index = bin_theta * 12 + bin_omega
     L = []

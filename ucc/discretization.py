@@ -150,9 +150,7 @@ TUNED = Discretization(
 # beyond the paper (docs/beyond.md): the tuned theta bins, ten theta_dot bins over
 # +-0.35 rad/s; chosen for qlearn-plus.yaml on seeds 10000.., not the measurement seeds
 NARROW = Discretization(
-    "narrow", Axis("digitize", 6, TUNED_THETA_EDGES),
-    Axis("digitize", 12, tuned_theta_dot_edges(0.35)),
-    "numpy.digitize, right=False (a value on an edge falls into the upper bin)",
+    "narrow", TUNED.theta, Axis("digitize", 12, tuned_theta_dot_edges(0.35)), TUNED.tie_rule,
     "six equal theta bins over +-0.2095 rad, theta_dot edges linspace(-0.35, 0.35, 11) "
     "(qlearn-plus.yaml)")
 

@@ -22,6 +22,8 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from ucc.baseline import qlearn
+
 PLATFORMS = ("vm", "cpu")
 # the VM network of each discretization (ucc.discretization; programs/make_qlearn.py)
 NETWORKS = {"paper": "programs/qlearn.yaml", "tuned": "programs/qlearn-tuned.yaml",
@@ -32,11 +34,12 @@ MAX_BUDGETS = 1000           # budgets in one grid
 MAX_BUDGET = 10 ** 9         # weight updates of one agent
 MAX_AGENTS = 1_000_000       # agents per platform and budget
 MAX_WORKERS_PER_CORE = 4
-# the CPU baseline's switches ``--cpu KEY=VALUE`` may set (ucc.baseline.qlearn.Config)
-CPU_SWITCHES = {"div8": "bool", "clamp": "bool", "int_round": ("none", "nearest", "floor", "stochastic"),
+# the CPU baseline's switches ``--cpu KEY=VALUE`` may set (ucc.baseline.qlearn.Config),
+# with the values qlearn accepts
+CPU_SWITCHES = {"div8": "bool", "clamp": "bool", "int_round": ("none",) + qlearn.INT_ROUNDS,
                 "fixed_cartpole": "bool", "lcg": "bool",
-                "epsilon_score": ("running", "last"), "early_stop": "bool",
-                "resets": ("gym", "chip")}
+                "epsilon_score": qlearn.EPSILON_SCORES, "early_stop": "bool",
+                "resets": qlearn.RESETS}
 BOOLS = {"on": True, "true": True, "yes": True, "1": True,
          "off": False, "false": False, "no": False, "0": False}
 FORMAT = "ucc-experiment/1"
@@ -111,9 +114,10 @@ def parse_discretization(name: str) -> str:
 def network_discretization(path: str) -> str:
     """The discretization a network's ``policy`` section names (tuned when none)."""
     import yaml
+    text = read_input(Path(path), "network", 50 << 20).decode("utf-8", "replace")
     try:
-        top = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as e:
+        top = yaml.safe_load(text)
+    except (yaml.YAMLError, RecursionError) as e:
         raise ExperimentError(f"--network {path}: unreadable ({e})") from None
     pol = top.get("policy") if isinstance(top, dict) else None
     return str((pol or {}).get("discretization", "tuned"))
@@ -130,9 +134,8 @@ def check_network(network: str, discretization: str) -> None:
 def parse_cpu_switches(items) -> dict:
     """``KEY=VALUE`` items of ``--cpu`` as Config keyword arguments (only those that differ
     from the baseline's defaults are kept, so the record names what was switched)."""
-    from ucc.baseline.qlearn import Config
     from ucc.diag import did_you_mean
-    default = Config()
+    default = qlearn.Config()
     out: dict = {}
     for item in items:
         key, eq, text = item.partition("=")
@@ -161,8 +164,11 @@ def parse_cpu_switches(items) -> dict:
 
 def switch_text(value) -> str:
     """A CPU switch's value as ``--cpu`` spells it."""
-    return {True: "on", False: "off", None: "none"}.get(value, str(value)) \
-        if isinstance(value, (bool, type(None))) else str(value)
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return str(value)
 
 
 def parse_platforms(text: str) -> list[str]:
@@ -332,9 +338,8 @@ class Record:
 def _program_digest(obj) -> str:
     """sha256 of what a program is to the VM: its name, profile, words, registers and
     ports (so an edited include or another compiler's encoding is a change too)."""
-    from dataclasses import asdict as fields
-    body = [obj.name, obj.profile, obj.words, [fields(r) for r in obj.registers],
-            [fields(q) for q in obj.inputs], [fields(q) for q in obj.outputs]]
+    body = [obj.name, obj.profile, obj.words, [asdict(r) for r in obj.registers],
+            [asdict(q) for q in obj.inputs], [asdict(q) for q in obj.outputs]]
     return hashlib.sha256(json.dumps(body, sort_keys=True, default=str)
                           .encode("utf-8")).hexdigest()
 
@@ -428,6 +433,7 @@ def prepare(out: Path, params: Params, fingerprint: dict | None = None
 def _check_record(out: Path, params: Params, fingerprint: dict | None) -> list[dict]:
     meta_path = out / "experiment.json"
     want = params.to_json()
+    want_default = Params().to_json()
     csv_path = out / "agents.csv"
     if meta_path.exists():
         try:
@@ -439,8 +445,8 @@ def _check_record(out: Path, params: Params, fingerprint: dict | None) -> list[d
             raise ExperimentError(f"{meta_path}: not an experiment record (a JSON object "
                                   f"with format {FORMAT!r})")
         have.setdefault("discretization", "tuned")     # written before they were named
-        for key, old in (("seeding", "paired"), ("ties", "random"), ("cpu", {})):
-            have.setdefault(key, old)                  # written before these existed
+        for key in ("seeding", "ties", "cpu"):         # written before these existed:
+            have.setdefault(key, want_default[key])    # their defaults
         diff = sorted((k for k in want if have.get(k) != want[k]),
                       key=lambda k: k != "discretization")     # the cause, when it is
         if diff:

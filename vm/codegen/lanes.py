@@ -45,8 +45,9 @@ from ucc.isa.table import ALU, BRANCH, END, JUMP, NOP, READ, SEND, TRACE
 from .. import semantics as sem
 from ..faults import PORT_CODE
 from .cblock import CBlock
-from .cgen import (CONN_FIELDS, literal_tables, HEADER, CodegenError, Layout, gate_prefix, instruction_c, instruction_signature,
-                   kernel, lit, pointer_table, trace_index, written_before_read)
+from .cgen import (CONN_FIELDS, HEADER, CodegenError, Layout, gate_prefix, instruction_c,
+                   instruction_signature, kernel, lit, literal_tables, pointer_table,
+                   trace_index, written_before_read)
 from .lanes_step import (RUNNER, STATIC_TABLES, emit_block, emit_tables, emit_transfer,
                          probe_rows)
 from .plan import Buf, ConnPlan, PopPlan
