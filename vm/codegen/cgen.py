@@ -129,6 +129,69 @@ def injection_neurons(inj, size: int, ports: int) -> list[int]:
     return ns
 
 
+@dataclass
+class InjectionTable:
+    """The network file's injections into one (population, port), as C data instead of
+    code: entry ``e`` adds ``values[e]`` at step ``steps[e]`` (ascending) to every neuron
+    when ``lo[e] < 0``, else to neurons ``nid[lo[e]:hi[e]]``.  The generated code finds a
+    step's entries by binary search, so its size does not grow with the entries."""
+    g: int
+    k: int
+    port: int
+    steps: list = field(default_factory=list)
+    values: list = field(default_factory=list)
+    lo: list = field(default_factory=list)
+    hi: list = field(default_factory=list)
+    nid: list = field(default_factory=list)
+
+    def c_arrays(self) -> list[str]:
+        g = self.g
+        return [f"static const i64 inj{g}_step[] = {{{', '.join(map(lit, self.steps))}}};",
+                f"static const i64 inj{g}_value[] = {{{', '.join(map(lit, self.values))}}};",
+                carray("int32_t", f"inj{g}_lo", self.lo), carray("int32_t", f"inj{g}_hi", self.hi),
+                carray("int32_t", f"inj{g}_nid", self.nid)]
+
+    def c_entries(self, indent: str, add_all: str, add_one: str) -> list[str]:
+        """C that runs this step's entries: ``add_all`` adds ``v`` to every neuron,
+        ``add_one`` to neuron ``n``; both may use ``v`` and ``n``."""
+        g, E = self.g, len(self.steps)
+        return [f"{indent}{{ i64 lo = 0, hi = {E};",
+                f"{indent}  while (lo < hi) {{ i64 m = (lo + hi) >> 1; "
+                f"if (inj{g}_step[m] < step) lo = m + 1; else hi = m; }}",
+                f"{indent}  for (i64 e = lo; e < {E} && inj{g}_step[e] == step; e++) {{ "
+                f"const i64 v = inj{g}_value[e];",
+                f"{indent}    if (inj{g}_lo[e] < 0) {{ {add_all} }}",
+                f"{indent}    else for (i64 j = inj{g}_lo[e]; j < inj{g}_hi[e]; j++) {{ "
+                f"const i64 n = inj{g}_nid[j]; {add_one} }}",
+                f"{indent}    (void)v;",
+                f"{indent}  }}",
+                f"{indent}  if (lo < {E} && inj{g}_step[lo] == step) {{ TOUCHED }}",
+                f"{indent}}}"]
+
+
+def injection_tables(net, pindex: dict, sizes: list[int], ports: list[int]
+                     ) -> list[InjectionTable]:
+    """The network file's injections grouped by (population, port), entries by step
+    (file order within a step: addition, so the order does not change a sum)."""
+    tables: dict = {}
+    for inj in sorted(net.injects, key=lambda x: x.step):
+        k = pindex[inj.pop]
+        ns = injection_neurons(inj, sizes[k], ports[k])
+        t = tables.get((k, int(inj.port)))
+        if t is None:
+            t = tables[(k, int(inj.port))] = InjectionTable(len(tables), k, int(inj.port))
+        t.steps.append(int(inj.step))
+        t.values.append(int(inj.value))
+        if inj.neurons is None:
+            t.lo.append(-1)
+            t.hi.append(-1)
+        else:
+            t.lo.append(len(t.nid))
+            t.nid.extend(ns)
+            t.hi.append(len(t.nid))
+    return list(tables.values())
+
+
 def _emit_op(op, k: int, nops: int, prof, m: C, track: bool, out: list[str]) -> None:
     nregs = prof.registers
     for f in ("rd", "ra", "rb"):
@@ -436,8 +499,11 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         o += [f"  c{c}_{t} = (const int32_t *)P[{S[('conn', c)]['t_' + t]}];" for t in TABLES]
     o.append("  (void)P;")
     o.append("}")
-    # injections of the network file, by step
-    injs = sorted(net.injects, key=lambda x: x.step)
+    # injections of the network file, as tables
+    tables = injection_tables(net, pindex, [int(ps.pop.size) for ps in pops],
+                              [ps.acc.shape[0] for ps in pops])
+    for t in tables:
+        o += t.c_arrays()
     o.append("static int agent(void **P, i64 A, i64 a, i64 step0, i64 nsteps, int par, "
              "int strict, i64 *fault) {")
     o.append(f"  const u64 seed = ((const u64 *)P[{S['seeds']}])[a];")
@@ -473,21 +539,14 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
                  f"pend[q * AN + a * N + n] = 0; tch[{k}] = 1; tq[{base[k]} + q] = 1; }} }} }}")
         o.append("      (void)AN;")
         o.append("    }")
-    for inj in injs:
-        k = pindex[inj.pop]
-        p = S[("pop", k)]
-        N = int(pops[k].pop.size)
-        port = int(inj.port)
-        ns = injection_neurons(inj, N, pops[k].acc.shape[0])
-        o.append(f"    if (step == {lit(inj.step)}) {{ i64 *acc = (i64 *)P[{p['acc']}]; "
-                 f"i64 AN = A * {N};")
-        if inj.neurons is None:
-            o.append(f"      for (i64 n = 0; n < {N}; n++) acc[{port} * AN + a * {N} + n] += "
-                     f"{lit(inj.value)};")
-        else:
-            for n in ns:
-                o.append(f"      acc[{port} * AN + a * {N} + {n}] += {lit(inj.value)};")
-        o.append(f"      tch[{k}] = 1; tq[{base[k] + port}] = 1; }}")
+    for t in tables:
+        N = int(pops[t.k].pop.size)
+        o.append(f"    {{ /* injections into pop {t.k}, port {t.port} */ i64 *acc = "
+                 f"(i64 *)P[{S[('pop', t.k)]['acc']}] + {t.port} * A * {N} + a * {N};")
+        o += [line.replace("TOUCHED", f"tch[{t.k}] = 1; tq[{base[t.k] + t.port}] = 1;")
+              for line in t.c_entries("      ", f"for (i64 n = 0; n < {N}; n++) acc[n] += v;",
+                                      "acc[n] += v;")]
+        o.append("    }")
     # deliver
     for c, cs in enumerate(conns):
         cn = cs.conn

@@ -11,7 +11,7 @@ from ucc.isa.kernels import I64_MAX, I64_MIN, C, CVal
 
 from .. import semantics as sem
 from .cblock import CBlock
-from .cgen import CodegenError, carray, csr, injection_neurons, lit, literal_tables
+from .cgen import CodegenError, carray, csr, injection_tables, lit, literal_tables
 from .lanes_learn import learn_epochs_stage, learn_stage
 from .plan import Buf, ConnPlan, PopPlan
 from .width import PENDING_BOUND
@@ -367,17 +367,18 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         o.append(f"  if (snd) sd[{k}][par] = 1;")
         o.append(f"  b->idle[{k}] = g_skip && !tch[{k}] && !snd && !chg;")
         o.append("}")
+    tables = injection_tables(net, pindex, [pp.N for pp in pplans], [pp.pin for pp in pplans])
+    for t in tables:
+        o += t.c_arrays()
     o.append("STAGE injections(blk_t *b) { BLK")
-    for inj in sorted(net.injects, key=lambda x: x.step):
-        pp = pplans[pindex[inj.pop]]
-        port = int(inj.port)
-        ns = injection_neurons(inj, pp.N, pp.pin)
-        if pp.accu[port]:                # every neuron (else the port is not uniform)
-            ns = ns[:1]
-        o.append(f"  if (step == {lit(inj.step)}) {{ "
-                 + "".join(f"for (int l = 0; l < nv; l++) {_acc_elem(pp, port, str(n))} += "
-                           f"{lit(inj.value)}; " for n in ns)
-                 + f"tch[{pp.k}] = 1; }}")
+    for t in tables:
+        pp = pplans[t.k]
+        one = f"for (int l = 0; l < nv; l++) {_acc_elem(pp, t.port, 'n')} += v;"
+        # a uniform port holds one sum for all neurons, and only all-neuron entries reach it
+        every = (f"{{ const i64 n = 0; {one} }}" if pp.accu[t.port] else
+                 f"for (i64 n = 0; n < {pp.N}; n++) {{ {one} }}")
+        o += [line.replace("TOUCHED", f"tch[{pp.k}] = 1;")
+              for line in t.c_entries("  ", every, one)]
     o.append("}")
     for cp in cplans:
         o.append(f"SMALL_STAGE deliver{cp.c}(blk_t *b) {{ BLK")
