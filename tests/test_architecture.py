@@ -25,9 +25,10 @@ ROOT = Path(__file__).resolve().parents[1]
 COMPILER = ("ucc.syntax", "ucc.lower", "ucc.isa", "ucc.check", "ucc.lint", "ucc.analysis",
             "ucc.backend", "ucc.ir", "ucc.profile", "ucc.diag", "ucc.frontend",
             "ucc.atomic", "ucc.files", "ucc.cache", "ucc.paths", "ucc.docgen", "ucc.starter",
-            "ucc.codes", "ucc.policyfile", "ucc.library", "ucc.editor", "ucc.builtin")
+            "ucc.codes", "ucc.policyfile", "ucc.library", "ucc.editor", "ucc.builtin",
+            "ucc.status")
 VM = ("vm",)
-APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment", "ucc.mapping",
+APPS = ("ucc", "ucc.envs", "ucc.fixedpoint", "ucc.baseline", "ucc.experiment",
         "ucc.discretization")
 COMMANDS = ("ucc.cli", "ucc.boot", "ucc.__main__")
 

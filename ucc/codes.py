@@ -138,10 +138,12 @@ CODES: dict[str, Code] = {
         "E1121": "policy.connection names no connection",
         "E1122": "a synapse, index or connection name listed twice",
         "E1123": "connection too large",
+        "E1124": "more populations, connections, probes or injections than a network may have",
         "E1130": "bad run request",
         "E1131": "bad connection probe (connection, variable or sampling interval)",
         "E1132": "a probe name that is both a population and a connection",
         "E1133": "probes would need more memory than allowed",
+        "E1134": "a run that needs more memory than this machine has",
     }),
     # E114x: policies in and out of the VM (vm.policy)
     **_family("vm.policy", {
@@ -210,6 +212,9 @@ CODES: dict[str, Code] = {
     }),
     **_family("vm.netlint.probes", {
         "W1608": "a probe of a value that never changes",
+    }),
+    **_family("vm.netlint.chip", {
+        "W1609": "a network that needs more neurocores than one chip has",
     }),
 }
 

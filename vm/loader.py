@@ -22,11 +22,11 @@ from .probes import load_probe
 from .program import Program, load_program, resolve_register
 from .rule import MAX_EPOCH, MAX_TAU, ORDER, Rule, parse_rule
 from .semantics import decay_multiplier
-from .spec import (Connection, Gating, Init, Inject, Learning, Network, Population,
-                   SpikeTrace)
+from .spec import (MAX_INJECTS, MAX_STEPS, Connection, Gating, Init, Inject, Learning, Network,
+                   Population, SpikeTrace)
 from .yamlnode import Y, compose
 
-MAX_NETWORK_BYTES = 50 << 20
+MAX_NETWORK_BYTES = 16 << 20     # parsed, YAML takes about 70 bytes of memory per byte
 
 TOP_KEYS = ("profile", "populations", "connections", "gating", "probes", "inject",
             "steps", "seed", "agents", "policy", "description")
@@ -37,6 +37,9 @@ TRACE_KEYS = tuple(f"{n}_{k}" for n in ("x1", "x2", "y1", "y2", "y3")
                    for k in ("impulse", "tau"))
 LEARN_KEYS = ("rule", "rounding", "tag", "t_epoch", "delay", "bap") + TRACE_KEYS
 MAX_SYNAPSES = 1 << 24
+MAX_POPULATIONS = 4096
+MAX_CONNECTIONS = 16384
+MAX_PROBES = 4096
 
 
 def load_network(path: str | Path, profile: Profile | None = None,
@@ -67,6 +70,9 @@ def load_network(path: str | Path, profile: Profile | None = None,
 
 def loads_network(text: str, file: str = "<net>", profile: Profile | None = None,
                   include_dirs=()) -> Network:
+    if len(text) > MAX_NETWORK_BYTES:
+        raise error("E1100", f"{file}: larger than {MAX_NETWORK_BYTES >> 20} MB: not a "
+                             f"network file")
     root = compose(text, file)
     top = root.fields(("populations",), TOP_KEYS, "a network (a mapping with 'populations')")
     base = Path(file).parent
@@ -81,26 +87,28 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
         profile = load_profile("loihi2")
     net = Network(file=file, profile=profile)
     cache: dict[str, Program] = {}
-    for name, y in top["populations"].mapping("a mapping of population names").items():
+    pops = top["populations"].mapping("a mapping of population names")
+    _at_most(top["populations"], len(pops), MAX_POPULATIONS, "populations")
+    for name, y in pops.items():
         net.populations[name] = _population(name, y, net, base, cache, include_dirs)
     if not net.populations:
         raise top["populations"].err("E1106", "a network needs at least one population")
     if "connections" in top:
-        for y in top["connections"].items():
+        for y in _at_most(top["connections"], None, MAX_CONNECTIONS, "connections"):
             net.add(_connection(y, net))
     if "gating" in top:
         g = top["gating"].fields(("population", "period"), ())
         pop = g["population"].string()
         _pop_or_err(net, pop, g["population"])
-        net.gating = Gating(pop, g["period"].integer(1, None))
+        net.gating = Gating(pop, g["period"].integer(1, MAX_STEPS))
     if "probes" in top:
-        for y in top["probes"].items():
+        for y in _at_most(top["probes"], None, MAX_PROBES, "probes"):
             load_probe(y, net)
     if "inject" in top:
-        for y in top["inject"].items():
+        for y in _at_most(top["inject"], None, MAX_INJECTS, "injections"):
             net.injects.append(_inject(y, net))
     if "steps" in top:
-        net.steps = top["steps"].integer(0, None)
+        net.steps = top["steps"].integer(0, MAX_STEPS)
     if "seed" in top:
         net.seed = top["seed"].integer(0, (1 << 62))
     if "agents" in top:
@@ -116,6 +124,20 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
                                         did_you_mean(cname, names))
         net.policy = top["policy"].value()
     return net
+
+
+def _at_most(y: Y, count: int | None, limit: int, what: str) -> list:
+    """``y``'s items (``count``: the length of a mapping already read), or E1124 when
+    there are more than ``limit``: the VM's bound on the network's structure, which the
+    generated code and the per-step work grow with."""
+    items = None
+    if count is None:
+        items = y.items()
+        count = len(items)
+    if count > limit:
+        raise y.err("E1124", f"{count:,} {what}: more than the {limit:,} a network may have",
+                    "docs/network.md lists the limits")
+    return items
 
 
 # ---------------------------------------------------------------- populations
@@ -453,7 +475,7 @@ def _inject(y: Y, net: Network) -> Inject:
     neurons = None
     if "neurons" in f:
         neurons = [v.integer(0, pop.size - 1) for v in f["neurons"].items()]
-    return Inject(f["step"].integer(0, None), pop.name, port, neurons,
+    return Inject(f["step"].integer(0, MAX_STEPS - 1), pop.name, port, neurons,
                   f["value"].integer(lo, hi))
 
 

@@ -17,17 +17,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from .engines import ENGINES
-from .engines.compiled import CompilerUnavailable
+from .cost import MACHINE_SHARE, estimate, gib, machine_memory
+from .engines import ENGINES, NEEDS_COMPILER
+from .engines.compiled import CompilerUnavailable, SlowBuild
 from .probes import VARS, ConnProbe, connection_probe, resolve
 from .program import resolve_register
-from .spec import Network, Probe, resolve_probe
+from .spec import MAX_STEPS, Network, Probe, resolve_probe
 from .state import State
 
 
 
 
-MAX_STATE_BYTES = 8 << 30
+AUTO_BUILD_SECONDS = 10.0   # engine="auto" skips a C engine whose build would take longer
+                            # (vm.cost's estimate from the generated source), unless cached
 MAX_PROBE_BYTES = 8 << 30    # Simulation.probe_limit: what the probes of one run() may hold
 LANES_MIN_AGENTS = 2         # from here on, agents in SIMD lanes beat one agent at a time
                              # (qlearn-infer.yaml, no learning: compiled is faster at 1)
@@ -50,11 +52,15 @@ def fallback_note(sim) -> str | None:
     if not sim.fallbacks:
         return None
     first, why = sim.fallbacks[0]
+    slower = SLOWER.get((first, sim.engine.name), "slower")
+    if first in sim.slow_builds:
+        return (f"note: the {first} engine would take long to build for this network ({why}); "
+                f"running on the {sim.engine.name} engine instead, {slower} slower (ucc run "
+                f"--engine {first} builds it, once: the build is cached)")
     lines = [x for x in why.splitlines() if x.strip()]
     reason = next((x.strip() for x in lines[1:] if "error" in x), lines[0] if lines else "")
     if len(reason) > 160:
         reason = reason[:157] + "..."
-    slower = SLOWER.get((first, sim.engine.name), "slower")
     return (f"note: the {first} engine cannot be built here ({reason}); running on the "
             f"{sim.engine.name} engine instead, {slower} slower (ucc run --engine "
             f"{sim.engine.name} says this is intended)")
@@ -76,52 +82,44 @@ def auto_engines(agents: int, trace=None, probes: bool = False,
     return (["lanes"] if lanes else []) + ["compiled", "batched"]
 
 
-def state_bytes(net: Network, agents: int) -> int:
-    """A rough upper bound of the state arrays' size in bytes."""
-    p = net.profile
-    per = 0
-    for pop in net.populations.values():
-        per += pop.size * 8 * (p.registers + 2 * p.input_ports + 2 * p.output_ports + p.traces)
-    for c in net.connections:
-        if c.plastic:
-            per += c.weights.size * 16
-    return per * agents
-
-
 class Simulation:
     def __init__(self, net: Network, agents: int | None = None, seed: int | None = None,
                  engine: str = "batched", strict: bool = False, trace=None,
-                 probes: list[str] | None = None, skip_idle: bool = True):
+                 probes: list[str] | None = None, skip_idle: bool = True, announce=None):
+        """``announce``: a callable(text) told of a slow step before it starts (a C build
+        expected to take seconds); by default :func:`ucc.status.say`."""
         self.net = net
         self.agents = agents if agents is not None else net.agents
-        need = state_bytes(net, self.agents)
-        if need > MAX_STATE_BYTES:
-            from ucc.diag import error
-            raise error("E1130", f"{net.file}: {self.agents} agents need about "
-                                 f"{need / 2**30:.1f} GiB of VM state (limit "
-                                 f"{MAX_STATE_BYTES / 2**30:.0f} GiB); use fewer agents")
-        self.seed = seed if seed is not None else net.seed
-        self.state = State(net, self.agents, self.seed)
         if engine != "auto" and engine not in ENGINES:
             raise ValueError(f"unknown engine '{engine}' (auto, reference, batched, compiled "
                              f"or lanes)")
         self.probes: list[Probe] = list(net.probes)
         self.conn_probes: list[ConnProbe] = list(net.connection_probes)
+        seen = {p.key for p in self.probes} | {p.key for p in self.conn_probes}
         for key in probes or []:
             # a string: vm.probes.resolve (ProbeError, a KeyError, if it does not resolve)
             p = key if isinstance(key, (Probe, ConnProbe)) else resolve(net, key)
-            into = self.conn_probes if isinstance(p, ConnProbe) else self.probes
-            if all(q.key != p.key for q in into):
-                into.append(p)
+            if p.key not in seen:
+                seen.add(p.key)
+                (self.conn_probes if isinstance(p, ConnProbe) else self.probes).append(p)
+        plastic = any(c.plastic for c in net.connections)
+        every = min((p.every for p in self.conn_probes), default=None)
+        names = (auto_engines(self.agents, trace, bool(self.probes), plastic, every)
+                 if engine == "auto" else [engine])
+        self.cost = estimate(net, self.agents)
+        self.check_memory(self.cost.total(names[0]), names[0])
+        self.seed = seed if seed is not None else net.seed
+        self.state = State(net, self.agents, self.seed)
         self.probe_limit = MAX_PROBE_BYTES
         # (engine, why) of every engine engine="auto" could not build before the one it
         # runs on (vm.sim.fallback_note says it to the user)
         self.fallbacks: list[tuple[str, str]] = []
-        plastic = any(c.plastic for c in net.connections)
-        every = min((p.every for p in self.conn_probes), default=None)
-        for name in (auto_engines(self.agents, trace, bool(self.probes), plastic, every)
-                     if engine == "auto" else [engine]):
+        self.slow_builds: list[str] = []      # of those, the ones skipped as slow to build
+        for name in names:
             kw = {"skip_idle": skip_idle} if name != "reference" else {}
+            if name in NEEDS_COMPILER:
+                kw.update(build_limit=AUTO_BUILD_SECONDS if engine == "auto" else None,
+                          announce=announce)
             try:
                 self.engine = ENGINES[name](self.state, strict=strict, trace=trace, **kw)
                 break
@@ -129,6 +127,8 @@ class Simulation:
                 if engine != "auto":
                     raise
                 self.fallbacks.append((name, str(e)))
+                if isinstance(e, SlowBuild):
+                    self.slow_builds.append(name)
         # neuron probes: per key, the (steps, agents, neurons) int32 chunks recorded so far
         self._records: dict[str, list[np.ndarray]] = {p.key: [] for p in self.probes}
         # connection probes: per key, the (steps, values) chunks of each run() call
@@ -155,6 +155,7 @@ class Simulation:
         """Run ``steps`` time steps; ``progress`` is an optional callable(n) per step.
         Connection probes are sampled after every step ``s`` with ``(s + 1) % every ==
         0``; their memory is checked against ``probe_limit`` first (E1133)."""
+        self.check_steps(steps)
         need = self.check_probe_memory(steps)
         if not self.conn_probes:
             self._run(steps, progress)
@@ -202,12 +203,40 @@ class Simulation:
             total += n * (p.sample_bytes(self.net, self.agents) + 8)
         return total
 
+    def check_steps(self, steps: int) -> None:
+        """E1130 unless ``steps`` more steps keep the step counter within MAX_STEPS."""
+        if not 0 <= steps <= MAX_STEPS - self.state.step:
+            from ucc.diag import error
+            raise error("E1130", f"{self.net.file}: a run of {steps:,} steps: the VM counts "
+                                 f"at most {MAX_STEPS:,} steps (2^48)")
+
     def check_probe_memory(self, steps: int) -> int:
-        """probe_bytes(steps), or E1133 when that is over ``probe_limit``."""
+        """probe_bytes(steps), or E1133 when that is over ``probe_limit``, or E1134 when
+        the run with them does not fit the machine."""
         need = self.probe_bytes(steps)
         if need > self.probe_limit:
             raise self._too_big(need)
+        if need:
+            self.check_memory(self.cost.total(self.engine.name) + need, self.engine.name,
+                              (need, f"the probes of {steps:,} steps"))
         return need
+
+    def check_memory(self, need: int, engine: str, extra=None) -> None:
+        """E1134 when a run that needs ``need`` bytes on ``engine`` does not fit this
+        machine (vm.cost.machine_memory, MACHINE_SHARE of it), naming what holds most."""
+        have, where = machine_memory()
+        if need <= have * MACHINE_SHARE:
+            return
+        from ucc.diag import error
+        parts = sorted(self.cost.parts + ([extra] if extra else []), key=lambda x: -x[0])
+        big = "; ".join(f"{what}: {gib(n)}" for n, what in parts[:3] if n)
+        raise error("E1134", f"{self.net.file}: this run of {self.agents:,} agent(s) needs "
+                             f"about {gib(need)} on the {engine} engine, more than "
+                             f"{MACHINE_SHARE:.0%} of the {gib(have)} this machine allows "
+                             f"({where})", None,
+                    f"the largest parts: {big}" if big else "",
+                    "run fewer agents or steps, probe less, or use smaller connections; "
+                    "`ucc map NET.yaml --agents N` shows the figures")
 
     def _too_big(self, need: int, why: str = ""):
         from ucc.diag import error

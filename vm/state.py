@@ -120,6 +120,9 @@ class State:
         self.seed = seed
         self.seeds = np.array([seed + k for k in range(agents)], dtype=object)
         self.step = 0
+        self.injects_at: dict[int, list] = {}       # the network file's injections by step
+        for inj in net.injects:
+            self.injects_at.setdefault(inj.step, []).append(inj)
         self.pops = {name: PopState(pop, agents, net, self.seeds)
                      for name, pop in net.populations.items()}
         self.conns = [ConnState(c, agents, net) for c in net.connections]
@@ -131,11 +134,10 @@ class State:
             ps.dout, ps.out = ps.out, ps.dout
             ps.dsent, ps.sent = ps.sent, ps.dsent
             ps.sent[...] = False            # payloads count only where sent is set
-        for inj in self.net.injects:
-            if inj.step == self.step:
-                ps = self.pops[inj.pop]
-                if inj.neurons is None:
-                    ps.pending[inj.port] += inj.value
-                else:
-                    ps.pending[inj.port][:, inj.neurons] += inj.value
-                ps.has_pending = True
+        for inj in self.injects_at.get(self.step, ()):
+            ps = self.pops[inj.pop]
+            if inj.neurons is None:
+                ps.pending[inj.port] += inj.value
+            else:
+                ps.pending[inj.port][:, inj.neurons] += inj.value
+            ps.has_pending = True

@@ -8,16 +8,33 @@ from __future__ import annotations
 
 import yaml
 
-from ucc import cache
+from ucc import cache, status
 from ucc.diag import DiagnosticError, Span, did_you_mean, error
 
 _MAP, _SEQ = yaml.MappingNode, yaml.SequenceNode
 
+# A text above BIG_YAML_CHARS is parsed by libyaml where PyYAML has it (about three times
+# faster than the Python parser; the same nodes and marks, its own wording of a syntax
+# error) and not kept in the start-up cache (unpickling a tree that large takes longer
+# than parsing it); above SAY_YAML_CHARS the command line says that it is reading.
+BIG_YAML_CHARS = 256 << 10
+SAY_YAML_CHARS = 1 << 20
+YAML_SECONDS_PER_CHAR = 1.5e-6          # libyaml's compose on this kind of machine
+C_LOADER = getattr(yaml, "__with_libyaml__", False)
+
+
+_CONSTRUCTOR = yaml.constructor.SafeConstructor()
+
 
 def _construct(node):
-    # SafeLoader's constructor alone: a whole SafeLoader("") would also set up a reader,
-    # scanner and parser that constructing a composed node never uses
-    return yaml.constructor.SafeConstructor().construct_object(node, deep=True)
+    # SafeLoader's constructor alone (a whole SafeLoader("") would also set up a reader,
+    # scanner and parser that constructing a composed node never uses), one for the
+    # process: its memo of constructed nodes is emptied after each value
+    try:
+        return _CONSTRUCTOR.construct_object(node, deep=True)
+    finally:
+        _CONSTRUCTOR.constructed_objects.clear()
+        _CONSTRUCTOR.recursive_objects.clear()
 
 
 class Y:
@@ -153,12 +170,17 @@ def compose(text: str, file: str) -> Y:
 
     The node tree of a text composed before comes from the start-up cache (ucc/cache.py):
     the same nodes, marks and buffer as composing again; malformed YAML is never stored."""
-    k = cache.key("yaml", yaml.__version__, text)
-    node = cache.load("yaml", k)
+    big = len(text) > BIG_YAML_CHARS
+    k = None if big else cache.key("yaml", yaml.__version__, text)
+    node = None if big else cache.load("yaml", k)
     if isinstance(node, yaml.Node):
         return Y(node, file)
+    if len(text) > SAY_YAML_CHARS:
+        status.say(f"reading {file}: {len(text) / 1e6:.1f} MB of YAML, about "
+                   f"{len(text) * YAML_SECONDS_PER_CHAR:.0f} s")
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=yaml.CSafeLoader if big and C_LOADER
+                            else yaml.SafeLoader)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         span = Span(file, mark.line + 1, mark.column + 1) if mark else None
@@ -171,7 +193,8 @@ def compose(text: str, file: str) -> Y:
         raise error("E1101", f"{file}: malformed YAML: {e}") from None
     if node is None:
         raise error("E1101", f"{file}: empty network file", Span(file, 1, 1))
-    cache.store("yaml", k, node)
+    if not big:
+        cache.store("yaml", k, node)
     return Y(node, file)
 
 

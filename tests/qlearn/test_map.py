@@ -4,7 +4,7 @@ from pathlib import Path
 from click.testing import CliRunner
 
 from ucc.cli import main
-from ucc.mapping import cores_packed, cores_per_population, usage
+from vm.mapping import cores_packed, cores_per_population, usage
 from ucc.profile import load_profile
 from vm.loader import load_network
 

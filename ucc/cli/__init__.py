@@ -298,3 +298,5 @@ def main():
 
     Exit status: 0 success, 1 errors (diagnostics are printed), 2 bad usage.
     """
+    from .. import status
+    status.enable()

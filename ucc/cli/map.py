@@ -1,10 +1,10 @@
 """``ucc map NET.yaml``: the neurons, program sizes and neurocores a network needs
-(the computation: :mod:`ucc.mapping`)."""
+(the computation: :mod:`vm.mapping`)."""
 from __future__ import annotations
 
 import click
 
-from ..mapping import cores_packed, cores_per_population, instructions_per_turn, usage
+from vm.mapping import cores_packed, cores_per_population, instructions_per_turn, usage
 from . import (CONTEXT, check_stdin_filename, chip_option, complete_network, diag_format_option,
                guarded, load_chip, stdin_filename_option)
 from .network import load_net
@@ -16,11 +16,15 @@ from .network import load_net
 @click.option("--turns", type=click.IntRange(1), default=None,
               help="Also count instructions executed per turn of the gating ring "
                    "(reference interpreter, one agent).")
+@click.option("--agents", type=click.IntRange(1), default=None,
+              help="Agents of the run the cost is given for (default: 'agents' in the file).")
+@click.option("--steps", type=click.IntRange(0), default=None,
+              help="Steps of that run, for the probes' records (default: 'steps' in the file).")
 @chip_option
 @stdin_filename_option
 @diag_format_option
 @guarded
-def map_cmd(net, turns, chip, stdin_filename, diag_format):
+def map_cmd(net, turns, agents, steps, chip, stdin_filename, diag_format):
     """Show the neurons, program sizes and neurocores a network NET.yaml needs ('-':
     stdin; a built-in network by name: 'ucc map qlearn')."""
     check_stdin_filename([net], stdin_filename)
@@ -41,8 +45,35 @@ def map_cmd(net, turns, chip, stdin_filename, diag_format):
     click.echo(f"neurocores: {sum(per.values())} with one population per core set "
                f"(as Lava maps processes), {cores_packed(uses, prof)} packed; the chip has "
                f"{prof.cores_per_chip}")
+    for line in cost_lines(network, agents or network.agents,
+                           network.steps if steps is None else steps):
+        click.echo(line)
     if turns:
         if network.gating is None:
             raise click.UsageError("--turns needs a network with a 'gating' section")
         ipt = instructions_per_turn(network, turns)
         click.echo(f"instructions executed per turn of the ring (mean of {turns}): {ipt:,.0f}")
+
+
+def cost_lines(network, agents: int, steps: int) -> list[str]:
+    """What a run of ``agents`` agents for ``steps`` steps costs (vm.cost, computed before
+    anything is allocated; the same figures Simulation checks against the machine)."""
+    from vm.cost import estimate, gib, machine_memory
+    from vm.engines import ENGINES
+    probes = list(network.probes)
+    c = estimate(network, agents, steps, probes, list(network.connection_probes))
+    have, where = machine_memory()
+    out = [f"cost of a run of {agents:,} agent(s) x {steps:,} steps (estimated before "
+           f"anything is allocated):",
+           f"  synapses: {c.synapses:,} ({c.plastic_synapses:,} plastic)",
+           f"  memory: {gib(c.state_per_agent)} per agent, {gib(c.shared)} shared by all, "
+           f"{gib(c.probes)} of probe records",
+           "  by engine: " + ", ".join(f"{e} {gib(c.total(e))}" for e in ENGINES)
+           + f"; this machine allows {gib(have)} ({where})",
+           "  generated source: " + ", ".join(
+               f"{e} {c.code[e] / 1e3:,.0f} kB (about {c.compile_seconds(e):.1f} s to build)"
+               for e in c.code)]
+    big = [f"{what} {gib(n)}" for n, what in c.parts[:3] if n]
+    if big:
+        out.append("  largest: " + "; ".join(big))
+    return out

@@ -150,6 +150,7 @@ def run(net, steps, updates, seed, agents, engine, probes, probe_memory, trace, 
         export_policies(sim, network, {})
         check_target(save_policy, sim.agents)
     sim.probe_limit = int(probe_memory * 2**30)
+    sim.check_steps(steps)
     need = sim.check_probe_memory(steps)
     if need >= PROBE_NOTE_BYTES:
         click.echo(f"note: the probes of this run will hold {need / 2**20:,.0f} MiB",

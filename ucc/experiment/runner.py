@@ -114,7 +114,9 @@ def parse_discretization(name: str) -> str:
 def network_discretization(path: str) -> str:
     """The discretization a network's ``policy`` section names (tuned when none)."""
     import yaml
-    text = read_input(Path(path), "network", 50 << 20).decode("utf-8", "replace")
+
+    from vm.loader import MAX_NETWORK_BYTES
+    text = read_input(Path(path), "network", MAX_NETWORK_BYTES).decode("utf-8", "replace")
     try:
         top = yaml.safe_load(text)
     except (yaml.YAMLError, RecursionError) as e:

@@ -407,9 +407,18 @@ def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
         W = None if cn.plastic else cs.W
         parts += [repr((cn.name, cn.pre, cn.pre_port, cn.post, cn.post_port, cn.index,
                         cn.mask.shape, cn.weights.shape, W is None or W.shape)).encode(),
-                  cn.mask.tobytes(), cn.weights.tobytes(), b"" if W is None else W.tobytes(),
+                  _digest(cn.mask), _digest(cn.weights), b"" if W is None else _digest(W),
                   pickle.dumps(cn.learning, protocol=pickle.HIGHEST_PROTOCOL)]
     return b"\0".join(b"%d:" % len(x) + x for x in parts)
+
+
+def _digest(a) -> bytes:
+    """The sha256 of an array's bytes, read in place (a copy of a 16.7M-synapse weight
+    matrix would be 134 MB)."""
+    import hashlib
+
+    import numpy as np
+    return hashlib.sha256(memoryview(np.ascontiguousarray(a)).cast("B")).digest()
 
 
 def generate_cached(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]:

@@ -174,6 +174,13 @@ def never_clips(sums: dict, key, prof) -> bool:
     return plo <= lo and hi <= phi
 
 
+def _rows_equal(W, row_mask) -> bool:
+    """Whether every row of W holds row 0's weights where ``row_mask`` has synapses,
+    one row at a time (no temporary of W's size)."""
+    first = W[0][row_mask]
+    return all(np.array_equal(W[r][row_mask], first) for r in range(1, W.shape[0]))
+
+
 def uniform_ports(net, pops, conns, wide: dict) -> set:
     """Accumulator ports whose sum is the same for every neuron of the population: every
     connection into the port is non-plastic with identical rows (each post neuron sees
@@ -192,7 +199,7 @@ def uniform_ports(net, pops, conns, wide: dict) -> set:
         rows = cn.mask.shape[0]
         same = (not cn.plastic and rows > 1
                 and bool((cn.mask == cn.mask[0]).all())
-                and bool(((cs.W * cn.mask) == (cs.W * cn.mask)[0]).all()))
+                and _rows_equal(cs.W, cn.mask[0]))
         ok[key] = ok.get(key, True) and same
     for inj in net.injects:
         k = pindex[inj.pop]

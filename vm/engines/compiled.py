@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from ..codegen import cgen
+from ..cost import COMPILE_SECONDS_PER_BYTE
+from ucc import status
 from ucc.paths import cache_root
 
 from ..faults import fault_from
@@ -120,10 +122,18 @@ def _compile(cc: list[str], flags: list[str], out: Path, src: Path):
                                   f"{e.strerror}") from None
 
 
-def build(source: str, flags: list[str] | None = None, cc: list[str] | None = None
+class SlowBuild(CompilerUnavailable):
+    """A build that would take longer than the caller allows (engine="auto" then runs
+    on another engine; the message says how long and how to build it anyway)."""
+
+
+def build(source: str, flags: list[str] | None = None, cc: list[str] | None = None,
+          engine: str = "compiled", build_limit: float | None = None, announce=None
           ) -> tuple[ctypes.CDLL, float]:
     """Compile (or fetch from the cache) and load with the compiler command ``cc``
-    (default: the C compiler); returns (library, seconds spent)."""
+    (default: the C compiler); returns (library, seconds spent).  A build that is not
+    cached and that vm.cost expects to take more than ``build_limit`` seconds raises
+    SlowBuild; one expected to take more than a second is told to ``announce`` first."""
     import time
     cc = compiler() if cc is None else cc
     flags = FLAGS if flags is None else flags
@@ -136,6 +146,13 @@ def build(source: str, flags: list[str] | None = None, cc: list[str] | None = No
     so = d / f"ucc-{key[:32]}.so"
     t0 = time.perf_counter()
     if not so.exists():
+        expect = len(source) * COMPILE_SECONDS_PER_BYTE.get(engine, 0.0)
+        if build_limit is not None and expect > build_limit:
+            raise SlowBuild(f"{len(source) / 1e3:,.0f} kB of generated source, about "
+                            f"{expect:,.0f} s for the compiler")
+        if expect > 1.0:
+            (announce or status.say)(f"building the {engine} engine: {len(source) / 1e3:,.0f} kB of "
+                     f"generated source, about {expect:.0f} s (cached for the next run)")
         with tempfile.TemporaryDirectory(dir=d) as tmp:
             src = Path(tmp) / "net.c"
             src.write_text(source)
@@ -175,7 +192,8 @@ class CompiledEngine:
     flags: list[str] | None = None             # None: FLAGS
     compiler = staticmethod(compiler)          # the compiler command (lanes: cxx_compiler)
 
-    def __init__(self, state: State, strict: bool = False, trace=None, skip_idle: bool = True):
+    def __init__(self, state: State, strict: bool = False, trace=None, skip_idle: bool = True,
+                 build_limit: float | None = None, announce=None):
         if trace is not None:
             raise ValueError("the compiled engine does not trace; use the reference engine")
         self.st = state
@@ -188,7 +206,8 @@ class CompiledEngine:
         src, layout = self.codegen(net, self.pops, self.conns)
         self.source = src
         self.layout = layout
-        self.lib, self.compile_seconds = build(src, self.flags, self.compiler())
+        self.lib, self.compile_seconds = build(src, self.flags, self.compiler(), self.name,
+                                               build_limit, announce)
         # engine-side arrays (flags), per population; the tags of connections
         self.aux = []
         for ps in self.pops:

@@ -24,10 +24,10 @@ import re
 from ucc.diag import SOURCES, Diagnostic
 
 from ..spec import Network
-from . import clips, drive, ports, probes, traces
+from . import chip, clips, drive, ports, probes, traces
 from .context import Context, Where
 
-CHECKS = (traces, drive, clips, ports, probes)
+CHECKS = (traces, drive, clips, ports, probes, chip)
 CODES: dict[str, str] = {c: s for mod in CHECKS for c, s in mod.CODES.items()}
 
 ALLOW = re.compile(r"lint:\s*allow\s+([W0-9 ,]+)")

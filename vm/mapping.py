@@ -81,7 +81,7 @@ def cores_packed(uses: list[PopUse], prof) -> int:
 
 
 def instructions_per_turn(net, turns: int) -> float:
-    from vm.sim import Simulation
+    from .sim import Simulation
     sim = Simulation(net, agents=1, engine="reference")
     period = net.gating.period
     sim.run(period)                                    # warm up one turn
