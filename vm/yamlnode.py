@@ -148,6 +148,29 @@ class Y:
         return Span(self.file, m.line + 1, m.column + 1 + off + index)
 
 
+MAX_DEPTH = 100          # nested lists and mappings; a network needs five
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing collections nested deeper than MAX_DEPTH where
+    they start (its composer recurses: a few hundred levels reach Python's limit)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self.depth = 0
+
+    def compose_node(self, parent, index):
+        if self.depth >= MAX_DEPTH:
+            raise yaml.composer.ComposerError(
+                None, None, f"lists and mappings nested more than {MAX_DEPTH} deep",
+                self.peek_event().start_mark)
+        self.depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
+
+
 def compose(text: str, file: str) -> Y:
     """Parse YAML text into a :class:`Y`; malformed YAML becomes a positioned diagnostic.
 
@@ -158,7 +181,7 @@ def compose(text: str, file: str) -> Y:
     if isinstance(node, yaml.Node):
         return Y(node, file)
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         span = Span(file, mark.line + 1, mark.column + 1) if mark else None

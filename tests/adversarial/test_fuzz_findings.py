@@ -1,0 +1,52 @@
+"""The smallest inputs of the mutation fuzz's findings (test_mutations.py), each an
+internal error (E0999) or a hang before its fix: now a diagnostic with its code, or a
+success where the file is optional.
+
+A case is (the file's name in the folder, its text, the command, the exit status, the
+code of its diagnostic and a part of the message); ``{f}`` is the file and ``{d}`` the
+folder in the command.  A text of None makes the file a FIFO."""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from tests.adversarial.test_readers import deadline
+from ucc.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+PROFILE = (ROOT / "ucc" / "profiles" / "loihi2.toml").read_text()
+RELAY = "populations:\n  A: {program: relay.uc, size: 2}\n"
+
+CASES = {
+    "a network nested 1000 deep": (
+        "net.yaml", RELAY + "description: " + "[" * 1000 + "]" * 1000 + "\n",
+        ["run", "{f}", "--steps", "1"], 1, "E1101", "nested more than 100 deep"),
+    "a network mapping nested 1000 deep": (
+        "net.yaml", RELAY + "description: " + "{a: " * 1000 + "1" + "}" * 1000 + "\n",
+        ["map", "{f}"], 1, "E1101", "net.yaml:3:"),
+}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
+    file_name, text, argv, status, code, part = CASES[name]
+    shutil.copy(ROOT / "programs" / "relay.uc", tmp_path)
+    f = tmp_path / file_name
+    if text is None:
+        os.mkfifo(f)
+    else:
+        f.write_text(text)
+    old = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        with deadline(10):
+            r = CliRunner().invoke(main, [a.format(f=f, d=tmp_path) for a in argv])
+    finally:
+        os.chdir(old)
+    assert r.exit_code == status, r.output
+    assert "E0999" not in r.output and (code is None or f"[{code}]" in r.output), r.output
+    assert part in r.output, r.output
