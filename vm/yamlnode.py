@@ -59,6 +59,8 @@ class Y:
             return _construct(self.node)
         except yaml.YAMLError as e:
             raise self.err("E1102", f"bad value ({e})") from None
+        except ValueError as e:     # an integer of over 4,300 digits, a date like 2024-13-01
+            raise self.err("E1102", f"bad value ({str(e).split('; use sys.')[0]})") from None
 
     # ------------------------------------------------------------ mappings
     def mapping(self, what: str = "a mapping") -> dict[str, "Y"]:

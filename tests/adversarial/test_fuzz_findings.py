@@ -28,6 +28,12 @@ CASES = {
     "a network mapping nested 1000 deep": (
         "net.yaml", RELAY + "description: " + "{a: " * 1000 + "1" + "}" * 1000 + "\n",
         ["map", "{f}"], 1, "E1101", "net.yaml:3:"),
+    "a 5000-digit integer in a network": (
+        "net.yaml", "populations:\n  A: {program: relay.uc, size: " + "9" * 5000 + "}\n",
+        ["run", "{f}", "--steps", "1"], 1, "E1102", "net.yaml:2:"),
+    "a date that is none in a network": (
+        "net.yaml", RELAY + "steps: 2024-13-01\n", ["run", "{f}"], 1, "E1102",
+        "month must be in 1..12"),
 }
 
 
