@@ -16,6 +16,7 @@ else:                                   # Python 3.10: tomllib's own source, as 
     import tomli as tomllib
 
 PROFILE_DIR = Path(__file__).parent / "profiles"
+MAX_PROFILE_BYTES = 1 << 20      # a chip profile is a few dozen lines
 
 _PUBLIC = ("cores_per_chip", "neurons_per_core", "state_bits", "payload_bits",
            "weight_bits", "tag_bits", "trace_bits")
@@ -160,7 +161,8 @@ def load_profile(name_or_path: str | Path | None = None) -> Profile:
     if path.exists() and not path.is_file():
         raise ProfileError(f"{where}: not a regular file (a chip profile is a TOML file)")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        from .files import read_regular
+        data = tomllib.loads(read_regular(path, MAX_PROFILE_BYTES).decode("utf-8"))
     except FileNotFoundError:
         known = ", ".join(builtin_profiles())
         from .diag import did_you_mean, did_you_mean_file
@@ -168,10 +170,18 @@ def load_profile(name_or_path: str | Path | None = None) -> Profile:
             did_you_mean(where, builtin_profiles())
         raise ProfileError(f"{where}: no such chip profile (built in: {known})"
                            + (f"; {near}" if near else "")) from None
-    except (OSError, UnicodeDecodeError) as e:
+    except OSError as e:
+        raise ProfileError(f"{where}: cannot read chip profile: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
         raise ProfileError(f"{where}: cannot read chip profile: {e}") from None
     except tomllib.TOMLDecodeError as e:
         raise ProfileError(f"{where}: not a valid TOML chip profile: {e}") from None
+    except ValueError as e:                 # an integer of over 4,300 digits
+        raise ProfileError(f"{where}: not a valid chip profile: "
+                           f"{str(e).split('; use sys.')[0]}") from None
+    except RecursionError:
+        raise ProfileError(f"{where}: not a valid chip profile: arrays or tables nested "
+                           f"too deeply") from None
     fields = {f.name for f in dataclasses.fields(Profile)} - {"path"}
     flat: dict = {"name": data.get("name", path.stem),
                   "description": data.get("description", "")}

@@ -1,6 +1,6 @@
 """The smallest inputs of the mutation fuzz's findings (test_mutations.py), each an
-internal error (E0999) or a hang before its fix: now a diagnostic with its code, or a
-success where the file is optional.
+internal error (E0999), a hang or an unbounded read before its fix: now a diagnostic
+with its code, or a success where the file is optional.
 
 A case is (the file's name in the folder, its text, the command, the exit status, the
 code of its diagnostic and a part of the message); ``{f}`` is the file and ``{d}`` the
@@ -34,6 +34,18 @@ CASES = {
     "a date that is none in a network": (
         "net.yaml", RELAY + "steps: 2024-13-01\n", ["run", "{f}"], 1, "E1102",
         "month must be in 1..12"),
+    "a 5000-digit integer in a chip profile": (
+        "chip.toml", PROFILE.replace("state_bits = 24", "state_bits = " + "9" * 5000),
+        ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
+        "4300 digits"),
+    "a chip profile nested 100,000 deep": (
+        "chip.toml", PROFILE + "x = " + "[" * 100_000 + "]" * 100_000 + "\n",
+        ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
+        "nested too deeply"),
+    "a chip profile larger than a MiB": (
+        "chip.toml", PROFILE + "#" * (1 << 20) + "\n",
+        ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
+        "larger than 1,048,576 bytes"),
 }
 
 
