@@ -2,31 +2,17 @@
 a diagnostic at once: never a hang, never an unbounded read, never E0999."""
 from __future__ import annotations
 
-import contextlib
 import os
-import signal
 import stat
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
+from tests.support.limits import deadline
 from ucc.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@contextlib.contextmanager
-def deadline(seconds: int):
-    def expired(*_):
-        raise TimeoutError(f"no answer in {seconds} s: a read blocked")
-    old = signal.signal(signal.SIGALRM, expired)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, old)
 
 
 def _zero(path: Path) -> bool:
