@@ -14,12 +14,18 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from tests.adversarial.test_readers import deadline
+from tests.support.limits import deadline
 from ucc.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 PROFILE = (ROOT / "ucc" / "profiles" / "loihi2.toml").read_text()
 RELAY = "populations:\n  A: {program: relay.uc, size: 2}\n"
+AGENTS = (ROOT / "tests" / "experiment" / "data" / "agents.csv").read_text()
+HEADER, ROW = AGENTS.split("\n")[:2]
+ROW_CR = ROW.replace(",", ",\r", 1)                 # a carriage return inside a row
+REPORT = ["report", "{d}", "--no-figures"]
+EXPERIMENT = ["experiment", "--out", "{d}", "--platform", "cpu", "--agents", "1",
+              "--budgets", "100", "--trials", "1", "--workers", "1", "--no-progress"]
 
 CASES = {
     "a network nested 1000 deep": (
@@ -46,6 +52,25 @@ CASES = {
         "chip.toml", PROFILE + "#" * (1 << 20) + "\n",
         ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
         "larger than 1,048,576 bytes"),
+    "a bare CR in a row of agents.csv": (
+        "agents.csv", f"{HEADER}\n{ROW}\n{ROW_CR}\n", REPORT, 1,
+        "E0930", "agents.csv:3: not a row of an agent: not CSV"),
+    "a bare CR in a row of agents.csv, dropped": (
+        "agents.csv", f"{HEADER}\n{ROW}\n{ROW_CR}\n",
+        REPORT + ["--drop-bad-rows"], 0, "W0931", "agents.csv:3:1"),
+    "a field of 200,000 characters in agents.csv": (
+        "agents.csv", f"{HEADER}\n{ROW}\n{ROW}{'x' * 200_000}\n", REPORT, 1, "E0930",
+        "field larger than field limit"),
+    "a header of agents.csv that is not CSV": (
+        "agents.csv", f"{HEADER}\r{HEADER}\n{ROW}\n", REPORT, 1, "E0930",
+        "not an agents.csv of this version"),
+    "an experiment.json nested 1000 deep, for ucc report": (
+        "experiment.json", "[" * 1000 + "]" * 1000, REPORT, 0, None, "| Success rate |"),
+    "an experiment.json that is a FIFO, for ucc report": (
+        "experiment.json", None, REPORT, 0, None, "| Success rate |"),
+    "an experiment.json with a 5000-digit number, for ucc experiment": (
+        "experiment.json", '{"agents": ' + "9" * 5000 + "}", EXPERIMENT, 1, "E0930",
+        "unreadable (Exceeds the limit (4300 digits)"),
 }
 
 
@@ -53,6 +78,7 @@ CASES = {
 def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
     file_name, text, argv, status, code, part = CASES[name]
     shutil.copy(ROOT / "programs" / "relay.uc", tmp_path)
+    (tmp_path / "agents.csv").write_text(AGENTS)
     f = tmp_path / file_name
     if text is None:
         os.mkfifo(f)
@@ -61,7 +87,7 @@ def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
     old = os.getcwd()
     os.chdir(tmp_path)
     try:
-        with deadline(10):
+        with deadline(10):                              # a FIFO must not block
             r = CliRunner().invoke(main, [a.format(f=f, d=tmp_path) for a in argv])
     finally:
         os.chdir(old)

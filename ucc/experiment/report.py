@@ -272,15 +272,21 @@ def _disc_summary(name: str) -> str:
     return d.summary if d else "not a known discretization"
 
 
+RECORD_BYTES = 1 << 20         # experiment.json's cap, as ucc experiment reads it
+
+
 def experiment_discretization(folder: Path) -> str | None:
     """The discretization experiment.json names; ``tuned`` for one written before
-    discretizations were named; None without an experiment.json."""
+    discretizations were named; None without a readable experiment.json (a regular file
+    of at most RECORD_BYTES holding a JSON object whose discretization is a string)."""
     import json
-    p = folder / "experiment.json"
+    from ucc.files import read_regular
     try:
-        return str(json.loads(p.read_text(encoding="utf-8")).get("discretization", "tuned"))
-    except (OSError, ValueError, AttributeError):
+        record = json.loads(read_regular(folder / "experiment.json", RECORD_BYTES))
+    except (OSError, ValueError, RecursionError):
         return None
+    name = record.get("discretization", "tuned") if isinstance(record, dict) else None
+    return name if isinstance(name, str) else None
 
 
 def figure(summary: dict, path: Path, dpi: int = 100,

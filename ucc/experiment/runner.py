@@ -226,14 +226,25 @@ def read_rows(path: Path, repair: bool = False, dropped: list | None = None) -> 
     rows = []
     if text:
         reader = csv.reader(io.StringIO(text))
-        header = next(reader, None)
+        try:
+            header = next(reader, None)
+        except csv.Error as e:                 # a bare CR, a field of over 128 KiB
+            header = f"that does not parse: {e}"
         if header != COLUMNS:
             raise ExperimentError(f"{path}: not an agents.csv of this version (header "
-                                  f"{header!r})")
+                                  f"{header!r:.300})")
         seen: dict = {}
-        for rec in reader:
+        while True:
+            try:
+                rec = next(reader)
+            except StopIteration:
+                break
+            except csv.Error as e:             # the reader goes on at the next line
+                rec = e
             line = reader.line_num
             try:
+                if isinstance(rec, csv.Error):
+                    raise ValueError(f"not CSV ({rec})")
                 if len(rec) != len(COLUMNS):
                     raise ValueError(f"{len(rec)} fields, not {len(COLUMNS)}")
                 row = _typed(dict(zip(COLUMNS, rec)))
@@ -439,8 +450,9 @@ def _check_record(out: Path, params: Params, fingerprint: dict | None) -> list[d
         try:
             have = json.loads(read_input(meta_path, "experiment record", 1 << 20)
                               .decode("utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
-            raise ExperimentError(f"{meta_path}: unreadable ({e})") from None
+        except (OSError, ValueError, RecursionError) as e:   # ValueError: not UTF-8, not
+            raise ExperimentError(f"{meta_path}: unreadable "  # JSON, 4,300+ digits
+                                  f"({str(e).split('; use sys.')[0]})") from None
         if not isinstance(have, dict):
             raise ExperimentError(f"{meta_path}: not an experiment record (a JSON object "
                                   f"with format {FORMAT!r})")
