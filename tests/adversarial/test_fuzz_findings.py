@@ -8,6 +8,7 @@ folder in the command.  A text of None makes the file a FIFO."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 from pathlib import Path
 
@@ -23,6 +24,8 @@ RELAY = "populations:\n  A: {program: relay.uc, size: 2}\n"
 AGENTS = (ROOT / "tests" / "experiment" / "data" / "agents.csv").read_text()
 HEADER, ROW = AGENTS.split("\n")[:2]
 ROW_CR = ROW.replace(",", ",\r", 1)                 # a carriage return inside a row
+OBJECT = CliRunner().invoke(main, ["compile", str(ROOT / "programs" / "relay.uc"),
+                                    "-o", "-"]).stdout
 REPORT = ["report", "{d}", "--no-figures"]
 EXPERIMENT = ["experiment", "--out", "{d}", "--platform", "cpu", "--agents", "1",
               "--budgets", "100", "--trials", "1", "--workers", "1", "--no-progress"]
@@ -71,6 +74,12 @@ CASES = {
     "an experiment.json with a 5000-digit number, for ucc experiment": (
         "experiment.json", '{"agents": ' + "9" * 5000 + "}", EXPERIMENT, 1, "E0930",
         "unreadable (Exceeds the limit (4300 digits)"),
+    "an object whose source map has a line 1e309": (
+        "relay.ucx", re.sub(r'("[^"]*relay\.uc",\s*)\d+', r"\g<1>1e309", OBJECT, count=1),
+        ["disasm", "{f}"], 1, "E0901", "source_map line: expected an integer, got inf"),
+    "an object without a name": (
+        "relay.ucx", OBJECT.replace('"name": "relay",', "", 1), ["disasm", "{f}"], 1,
+        "E0901", "malformed ucc object: missing key 'name'"),
 }
 
 

@@ -144,7 +144,8 @@ class Object:
                 indices = [x.index for x in items]
                 if len(set(names)) != len(names) or len(set(indices)) != len(indices):
                     raise ValueError(f"two {what}s share a name or an index")
-            smap = [SourceLoc(str(x[0]), int(x[1]), int(x[2])) if x else None
+            smap = [SourceLoc(str(x[0]), _int(x[1], "source_map line", 0, 1 << 31),
+                              _int(x[2], "source_map column", 0, 1 << 31)) if x else None
                     for x in d.get("source_map", [])]
             lines = {f: {int(k): str(v) for k, v in m.items()}
                      for f, m in d.get("lines", {}).items()}
@@ -157,7 +158,10 @@ class Object:
                        source=str(d.get("source", "")), lines=lines)
         except DiagnosticError:
             raise
-        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as e:
+        except KeyError as e:
+            raise error("E0901", f"malformed ucc object: missing key {e}", None,
+                        f"file: {where}") from None
+        except (TypeError, ValueError, AttributeError, IndexError) as e:
             raise error("E0901", f"malformed ucc object: {type(e).__name__}: {e}", None,
                         f"file: {where}") from None
 
