@@ -15,6 +15,7 @@ from ucc.backend import objfile
 from ucc.diag import (Diagnostic, DiagnosticError, Span, did_you_mean, did_you_mean_file,
                       error)
 from ucc.files import FileTooLarge, read_regular
+from ucc.policyfile import FEATURES
 from ucc.profile import Profile, ProfileError, load_profile
 
 from . import initexpr
@@ -106,16 +107,55 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
     if "agents" in top:
         net.agents = top["agents"].integer(1, 1 << 24)
     if "policy" in top:
-        pol = top["policy"].mapping()
-        if "connection" not in pol:
-            raise top["policy"].err("E1106", "missing key 'connection' (the Q-table)")
-        cname = pol["connection"].string()
-        names = [c.name for c in net.connections]
-        if cname not in names:
-            raise pol["connection"].err("E1121", f"no connection named '{cname}'",
-                                        did_you_mean(cname, names))
-        net.policy = top["policy"].value()
+        net.policy = _policy(top["policy"], net)
     return net
+
+
+# the policy keys naming a population, and the registers vm.policy reads of it
+POLICY_POPULATIONS = {"inputs": (), "rate": ("turns", "score", "stop_score"),
+                      "score": ("episodes", "total")}
+POLICY_ROLES = {"rate": "the rate calculator", "score": "the episode counter"}
+
+
+def _policy(y: Y, net: Network) -> dict:
+    """The policy section as plain values, its keys that vm.policy reads checked (other
+    keys are kept for the policy exporter)."""
+    pol = y.mapping()
+    if "connection" not in pol:
+        raise y.err("E1106", "missing key 'connection' (the Q-table)")
+    cname = pol["connection"].string()
+    names = [c.name for c in net.connections]
+    if cname not in names:
+        raise pol["connection"].err("E1121", f"no connection named '{cname}'",
+                                    did_you_mean(cname, names))
+    for key, registers in POLICY_POPULATIONS.items():
+        if key in pol:
+            pop = _pop_or_err(net, pol[key].string("a population name"), pol[key])
+            missing = [r for r in registers if r not in pop.program.reg_index]
+            if missing:
+                reads = ", ".join(registers[:-1]) + " and " + registers[-1]
+                raise pol[key].err("E1140", f"population '{pop.name}' has no register "
+                                            f"'{missing[0]}': policy.{key} names "
+                                            f"{POLICY_ROLES[key]}, whose {reads} are read")
+    if "edges" in pol:
+        edges = pol["edges"].items()
+        if len(edges) != len(FEATURES):
+            raise pol["edges"].err("E1115", f"size mismatch: {len(edges)} parameter "
+                                            f"names, a policy has {len(FEATURES)} features "
+                                            f"({', '.join(FEATURES)})")
+        for e in edges:
+            e.string("a parameter name (a feature's lower bin bounds)")
+    if "scale" in pol:
+        v = pol["scale"].value() if pol["scale"].is_scalar else None
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 1 << 31:
+            raise pol["scale"].err("E1103", f"expected a positive number (4096: 1.0 in "
+                                            f"Q12), got {pol['scale'].describe()}")
+    if "discretization" in pol:
+        name = pol["discretization"].string("a discretization name (paper, tuned)")
+        if not name.isidentifier():
+            raise pol["discretization"].err("E1103", f"expected a discretization name "
+                                                     f"(paper, tuned), got {name!r}")
+    return y.value()
 
 
 # ---------------------------------------------------------------- populations

@@ -1,6 +1,7 @@
-"""The smallest inputs of the mutation fuzz's findings (test_mutations.py), each an
-internal error (E0999), a hang or an unbounded read before its fix: now a diagnostic
-with its code, or a success where the file is optional.
+"""The smallest inputs of the mutation fuzz's findings (test_mutations.py) and of
+probing what it seldom reaches (a network's policy section), each an internal error
+(E0999), a hang or an unbounded read before its fix: now a diagnostic with its code, or
+a success where the file is optional.
 
 A case is (the file's name in the folder, its text, the command, the exit status, the
 code of its diagnostic and a part of the message); ``{f}`` is the file and ``{d}`` the
@@ -21,6 +22,8 @@ from ucc.cli import main
 ROOT = Path(__file__).resolve().parents[2]
 PROFILE = (ROOT / "ucc" / "profiles" / "loihi2.toml").read_text()
 RELAY = "populations:\n  A: {program: relay.uc, size: 2}\n"
+INFER = (ROOT / "programs" / "qlearn-infer.yaml").read_text()
+SAVE = ["run", "{f}", "--steps", "3", "--engine", "batched", "--save-policy", "{d}/p.json"]
 AGENTS = (ROOT / "tests" / "experiment" / "data" / "agents.csv").read_text()
 HEADER, ROW = AGENTS.split("\n")[:2]
 ROW_CR = ROW.replace(",", ",\r", 1)                 # a carriage return inside a row
@@ -80,13 +83,29 @@ CASES = {
     "an object without a name": (
         "relay.ucx", OBJECT.replace('"name": "relay",', "", 1), ["disasm", "{f}"], 1,
         "E0901", "malformed ucc object: missing key 'name'"),
+    "a policy section whose inputs are a list": (
+        "net.yaml", INFER.replace("  inputs: Ip", "  inputs: [Ip]"), SAVE, 1, "E1103",
+        "policy.inputs: expected a population name, got a list"),
+    "a policy section whose score population counts no episodes": (
+        "net.yaml", re.sub(r"  score: Ep .*", "  score: Ip", INFER), SAVE[:-2], 1, "E1140",
+        "policy.score: population 'Ip' has no register 'episodes'"),
+    "a policy section whose scale is a word": (
+        "net.yaml", INFER.replace("  scale: 4096", "  scale: abc"), SAVE, 1, "E1103",
+        "policy.scale: expected a positive number"),
+    "a policy section with one edge": (
+        "net.yaml", INFER.replace("  edges: [th_lo, om_lo]", "  edges: [th_lo]"), SAVE, 1,
+        "E1115", "1 parameter names, a policy has 2 features"),
+    "a policy section whose discretization is a list": (
+        "net.yaml", INFER.replace("  discretization: paper", "  discretization: [1]"), SAVE,
+        1, "E1103", "policy.discretization: expected a discretization name"),
 }
 
 
 @pytest.mark.parametrize("name", CASES)
 def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
     file_name, text, argv, status, code, part = CASES[name]
-    shutil.copy(ROOT / "programs" / "relay.uc", tmp_path)
+    for program in (ROOT / "programs").glob("*.uc"):
+        shutil.copy(program, tmp_path)
     (tmp_path / "agents.csv").write_text(AGENTS)
     f = tmp_path / file_name
     if text is None:
