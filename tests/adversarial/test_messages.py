@@ -7,8 +7,8 @@ import pytest
 from tests.support.messages import repeated_names
 
 REPEATS = [
-    "x.yaml:3:1: error[E1105]: connectoins: unknown key 'connectoins'\n"
-    "  = note: did you mean 'connections' or 'connections'?",
+    ("x.yaml:3:1: error[E1105]: connectoins: unknown key 'connectoins'\n"
+     "  = note: did you mean 'connections' or 'connections'?"),
     "  = note: allowed keys: program, size, params, size",
     "error[E0912]: loihi3: no such chip profile (built in: loihi2, loihi2)",
     "error[E1116]: unknown name 'sed' (known: seed, agent, i, n, seed)",
@@ -21,7 +21,8 @@ CLEAN = [
     "  = note: allowed keys: program, size, params, init",
     "error[E0912]: loihi3: no such chip profile (built in: loihi2)",
     # source lines quoted under a diagnostic are the user's text, not ucc's list
-    "x.yaml:2:5: error[E1105]: a: unknown key 'a'\n    2 | a: allowed keys: b, b\n",
+    ("x.yaml:2:5: error[E1105]: a: unknown key 'a'\n"
+     "    2 | a: allowed keys: b, b\n"),
     "allowed keys: b, b   (not a diagnostic line)",
 ]
 

@@ -192,7 +192,7 @@ def _alias_bomb_network(where: str) -> str:
     levels += [f"&a{k} [{', '.join([f'*a{k - 1}'] * 9)}]" for k in range(1, 9)]
     text = (PROGRAMS / "ring_relay.yaml").read_text()
     text = re.sub(r"^description: .*$", f"description: [{', '.join(levels)}]", text,
-                  count=1, flags=re.M)
+                  count=1, flags=re.MULTILINE)
     if where == "weight":
         return text.replace("to: R.emit, type: one_to_one, weight: 1}",
                             "to: R.emit, type: dense, weight: *a8}", 1)
@@ -244,7 +244,8 @@ def capped_ucc(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k != "UCC_TRACEBACK"}
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
     return subprocess.run([sys.executable, "-m", "ucc", *argv], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=60, preexec_fn=limit)
+                          capture_output=True, text=True, timeout=60, preexec_fn=limit,
+                          check=False)
 
 
 @pytest.mark.parametrize("name", BOMBS)

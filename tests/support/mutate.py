@@ -29,9 +29,14 @@ import json
 import math
 import random
 import re
-import tomllib
+import sys
 
 import yaml
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:                                   # Python 3.10: tomllib's own source, as tomli
+    import tomli as tomllib
 
 FORMATS = ("uc", "json", "yaml", "toml", "csv")
 
