@@ -76,6 +76,8 @@ class Y:
             return _construct(self.node)
         except yaml.YAMLError as e:
             raise self.err("E1102", f"bad value ({e})") from None
+        except ValueError as e:     # an integer of over 4,300 digits, a date like 2024-13-01
+            raise self.err("E1102", f"bad value ({str(e).split('; use sys.')[0]})") from None
 
     # ------------------------------------------------------------ mappings
     def mapping(self, what: str = "a mapping") -> dict[str, "Y"]:
@@ -165,6 +167,48 @@ class Y:
         return Span(self.file, m.line + 1, m.column + 1 + off + index)
 
 
+MAX_DEPTH = 100          # nested lists and mappings; a network needs five
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing collections nested deeper than MAX_DEPTH where
+    they start (its composer recurses: a few hundred levels reach Python's limit)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self.depth = 0
+
+    def compose_node(self, parent, index):
+        if self.depth >= MAX_DEPTH:
+            raise yaml.composer.ComposerError(
+                None, None, f"lists and mappings nested more than {MAX_DEPTH} deep",
+                self.peek_event().start_mark)
+        self.depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
+
+
+def _check_depth(text: str) -> None:
+    """MAX_DEPTH for libyaml's composer, which the Python hook of _Loader does not reach:
+    one pass over its event stream (about a tenth of composing)."""
+    depth = 0
+    for ev in yaml.parse(text, Loader=yaml.CSafeLoader):
+        if isinstance(ev, _OPEN):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f"lists and mappings nested more than {MAX_DEPTH} deep",
+                    ev.start_mark)
+        elif isinstance(ev, _CLOSE):
+            depth -= 1
+
+
+_OPEN = (yaml.SequenceStartEvent, yaml.MappingStartEvent)
+_CLOSE = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
+
+
 def compose(text: str, file: str) -> Y:
     """Parse YAML text into a :class:`Y`; malformed YAML becomes a positioned diagnostic.
 
@@ -179,8 +223,11 @@ def compose(text: str, file: str) -> Y:
         status.say(f"reading {file}: {len(text) / 1e6:.1f} MB of YAML, about "
                    f"{len(text) * YAML_SECONDS_PER_CHAR:.0f} s")
     try:
-        node = yaml.compose(text, Loader=yaml.CSafeLoader if big and C_LOADER
-                            else yaml.SafeLoader)
+        if big and C_LOADER:
+            _check_depth(text)
+            node = yaml.compose(text, Loader=yaml.CSafeLoader)
+        else:
+            node = yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         span = Span(file, mark.line + 1, mark.column + 1) if mark else None

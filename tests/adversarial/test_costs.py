@@ -151,6 +151,10 @@ def test_a_large_network_file_is_parsed_by_libyaml_and_announced(tmp_path, monke
     bad = _write(tmp_path, "populations:\n  A: {program: x.uc, size: [1, 2}\n")
     r = run_cli(["map", str(bad)])
     assert r.exit_code == 1 and "net.yaml:2:" in r.output and "error[E1101]" in r.output
+    deep = _write(tmp_path, "populations:\n  A: " + "[" * 150 + "]" * 150 + "\n", "deep.yaml")
+    r = run_cli(["map", str(deep)])
+    assert r.exit_code == 1 and "deep.yaml:2:" in r.output, r.output
+    assert "nested more than 100 deep" in r.output and "E0999" not in r.output
 
 
 def test_a_dense_layer_of_16m_synapses_runs_on_lanes_within_1_gb(tmp_path):
