@@ -38,6 +38,7 @@ TRACE_KEYS = tuple(f"{n}_{k}" for n in ("x1", "x2", "y1", "y2", "y3")
                    for k in ("impulse", "tau"))
 LEARN_KEYS = ("rule", "rounding", "tag", "t_epoch", "delay", "bap") + TRACE_KEYS
 MAX_SYNAPSES = 1 << 24
+MAX_ARRAY_BYTES = 1 << 30        # a .npy index or weight table beside a network file
 MAX_POPULATIONS = 4096
 MAX_CONNECTIONS = 16384
 MAX_PROBES = 4096
@@ -96,7 +97,7 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
         raise top["populations"].err("E1106", "a network needs at least one population")
     if "connections" in top:
         for y in _at_most(top["connections"], None, MAX_CONNECTIONS, "connections"):
-            net.add(_connection(y, net))
+            net.add(_connection(y, net, base))
     if "gating" in top:
         g = top["gating"].fields(("population", "period"), ())
         pop = g["population"].string()
@@ -305,6 +306,46 @@ def _weight(y: Y, profile: Profile) -> int:
     return y.integer(lo, hi, "an integer weight")
 
 
+def _npy(y: Y, base: Path, ndim: int, what: str) -> np.ndarray | None:
+    """The integer array of the ``.npy`` file a string value names (relative to the
+    network file), or None when ``y`` is not a string: big index and weight tables live
+    beside the YAML, in numpy's own format (no pickles)."""
+    if not (y.is_scalar and isinstance(y.value(), str)):
+        return None
+    rel = y.value()
+    path = base / rel
+    if not rel.endswith(".npy"):
+        raise y.err("E1103", f"expected {what} or the path of a .npy file, got {rel!r}")
+    try:
+        raw = read_regular(path, MAX_ARRAY_BYTES)
+    except FileTooLarge:
+        raise y.err("E1100", f"{rel}: larger than {MAX_ARRAY_BYTES >> 20} MB") from None
+    except FileNotFoundError:
+        raise y.err("E1100", f"{rel}: no such file", did_you_mean_file(str(path))) from None
+    except OSError as e:
+        raise y.err("E1100", f"{rel}: cannot read: {e.strerror}") from None
+    import io
+    try:
+        a = np.load(io.BytesIO(raw), allow_pickle=False)
+    except (ValueError, OSError, EOFError) as e:
+        raise y.err("E1101", f"{rel}: not a .npy array file ({e})") from None
+    del raw
+    if not isinstance(a, np.ndarray) or a.dtype.kind not in "iu" or a.ndim != ndim:
+        got = f"{a.ndim}-D {a.dtype}" if isinstance(a, np.ndarray) else type(a).__name__
+        raise y.err("E1103", f"{rel}: expected a {ndim}-D integer array ({what}), got {got}")
+    return a.astype(np.int64) if a.dtype.kind == "u" and a.dtype.itemsize == 8 else a
+
+
+def _npy_range(y: Y, a: np.ndarray, lo: int, hi: int, code: str = "E1107") -> np.ndarray:
+    """``a``, or a diagnostic naming its first element outside [lo, hi]."""
+    if a.size and (a.min() < lo or a.max() > hi):
+        k = int(np.argmax((a < lo) | (a > hi)))
+        at = np.unravel_index(k, a.shape)
+        raise y.err(code, f"{y.value()}: element {list(map(int, at))} is {int(a.flat[k])}, "
+                          f"outside [{lo}, {hi}]")
+    return a
+
+
 def _weights_list(y: Y, n: int, profile: Profile, what: str) -> list[int]:
     items = y.items()
     if len(items) != n:
@@ -312,14 +353,69 @@ def _weights_list(y: Y, n: int, profile: Profile, what: str) -> list[int]:
     return [_weight(v, profile) for v in items]
 
 
-def _index_set(y: Y, pop: Population) -> list[int]:
-    idx = [v.integer(0, pop.size - 1) for v in y.items()]
+def _index_set(y: Y, pop: Population, base: Path) -> list[int]:
+    a = _npy(y, base, 1, "a list of neuron indices")
+    idx = [v.integer(0, pop.size - 1) for v in y.items()] if a is None else \
+        _npy_range(y, a, 0, pop.size - 1).tolist()
     if len(set(idx)) != len(idx):
         raise y.err("E1122", "an index is listed twice")
     return idx
 
 
-def _connection(y: Y, net: Network) -> Connection:
+def _explicit_lists(f: dict, pre: Population, post: Population, prof: Profile,
+                    W: np.ndarray, M: np.ndarray) -> None:
+    """An explicit connection whose ``pre`` and ``post`` are YAML lists."""
+    pres, posts, wy = f["pre"].items(), f["post"].items(), f["weight"]
+    if len(pres) != len(posts):
+        raise f["post"].err("E1115", f"size mismatch: {len(pres)} pre indices, "
+                                     f"{len(posts)} post indices")
+    ws = _weights_list(wy, len(pres), prof, "the index lists") if wy.is_seq \
+        else [_weight(wy, prof)] * len(pres)
+    for py, qy, w in zip(pres, posts, ws):
+        i = py.integer(0, pre.size - 1)
+        j = qy.integer(0, post.size - 1)
+        if M[j, i]:
+            raise qy.err("E1122", f"synapse {i} -> {j} is listed twice")
+        W[j, i] = w
+        M[j, i] = True
+
+
+def _explicit_arrays(f: dict, arrays: list, pre: Population, post: Population, base: Path,
+                     prof: Profile, W: np.ndarray, M: np.ndarray) -> None:
+    """An explicit connection whose ``pre`` and ``post`` are .npy index arrays (both must
+    be; ``weight`` an integer, a list or a .npy array of the same length)."""
+    for k, a in zip(("pre", "post"), arrays):
+        if a is None:
+            raise f[k].err("E1103", f"'{k}' must be a .npy file too when the other index "
+                                    f"list is one")
+    pi = _npy_range(f["pre"], arrays[0], 0, pre.size - 1)
+    qi = _npy_range(f["post"], arrays[1], 0, post.size - 1)
+    if len(pi) != len(qi):
+        raise f["post"].err("E1115", f"size mismatch: {len(pi)} pre indices, {len(qi)} post "
+                                     f"indices")
+    wy = f["weight"]
+    wa = _npy(wy, base, 1, "one weight per pair")
+    if wa is None and wy.is_seq:
+        wa = np.asarray(_weights_list(wy, len(pi), prof, "the index lists"), dtype=np.int64)
+    if wa is None:
+        w = _weight(wy, prof)
+    else:
+        if len(wa) != len(pi):
+            raise wy.err("E1115", f"size mismatch: {len(wa)} weights, the index lists "
+                                  f"need {len(pi)}")
+        w = _npy_range(wy, wa, *prof.weight_range, "E1119")
+    M[qi, pi] = True
+    if int(M.sum()) != len(pi):             # a pair listed twice: find the first one
+        flat = qi.astype(np.int64) * pre.size + pi
+        _, first, counts = np.unique(flat, return_index=True, return_counts=True)
+        k = int(np.sort(first[counts > 1])[0])
+        again = int(np.argmax(flat[k + 1:] == flat[k])) + k + 1
+        raise f["post"].err("E1122", f"synapse {int(pi[k])} -> {int(qi[k])} is listed twice "
+                                     f"(pairs {k} and {again})")
+    W[qi, pi] = w
+
+
+def _connection(y: Y, net: Network, base: Path) -> Connection:
     f = y.fields(("from", "to", "type"), CONN_KEYS, "a connection mapping")
     pre, pre_port = _endpoint(f["from"], net, "out")
     post, post_port = _endpoint(f["to"], net, "in")
@@ -359,9 +455,16 @@ def _connection(y: Y, net: Network) -> Connection:
         M[(idx + 1) % pre.size, idx] = True
     elif ctype == "dense":
         # all pairs of the listed pre and post neurons (default: all of them)
-        pi = _index_set(f.get("pre"), pre) if "pre" in f else list(range(pre.size))
-        qi = _index_set(f.get("post"), post) if "post" in f else list(range(post.size))
-        if wy.is_seq:
+        pi = _index_set(f.get("pre"), pre, base) if "pre" in f else list(range(pre.size))
+        qi = _index_set(f.get("post"), post, base) if "post" in f else list(range(post.size))
+        wa = _npy(wy, base, 2, "a (post, pre) weight matrix")
+        if wa is not None:
+            if wa.shape != (len(qi), len(pi)):
+                raise wy.err("E1115", f"size mismatch: {wy.value()} is {wa.shape[0]} x "
+                                      f"{wa.shape[1]}, the matrix is (post, pre) = "
+                                      f"({len(qi)}, {len(pi)})")
+            W[np.ix_(qi, pi)] = _npy_range(wy, wa, *prof.weight_range, "E1119")
+        elif wy.is_seq:
             rows = wy.items()
             if len(rows) != len(qi):
                 raise wy.err("E1115", f"size mismatch: {len(rows)} rows, the matrix is "
@@ -376,19 +479,11 @@ def _connection(y: Y, net: Network) -> Connection:
             if k not in f:
                 raise y.err("E1106", f"missing key '{k}' (explicit connections list "
                                      f"pre and post indices)")
-        pres, posts = f["pre"].items(), f["post"].items()
-        if len(pres) != len(posts):
-            raise f["post"].err("E1115", f"size mismatch: {len(pres)} pre indices, "
-                                         f"{len(posts)} post indices")
-        ws = _weights_list(wy, len(pres), prof, "the index lists") if wy.is_seq \
-            else [_weight(wy, prof)] * len(pres)
-        for py, qy, w in zip(pres, posts, ws):
-            i = py.integer(0, pre.size - 1)
-            j = qy.integer(0, post.size - 1)
-            if M[j, i]:
-                raise qy.err("E1122", f"synapse {i} -> {j} is listed twice")
-            W[j, i] = w
-            M[j, i] = True
+        arrays = [_npy(f[k], base, 1, "a list of neuron indices") for k in ("pre", "post")]
+        if any(a is not None for a in arrays):
+            _explicit_arrays(f, arrays, pre, post, base, prof, W, M)
+        else:
+            _explicit_lists(f, pre, post, prof, W, M)
     name = f["name"].string() if "name" in f else f"{pre.name}->{post.name}#{len(net.connections)}"
     if "name" in f and any(c.name == name for c in net.connections):
         raise f["name"].err("E1122", f"connection name '{name}' is used twice")

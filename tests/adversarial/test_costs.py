@@ -164,3 +164,12 @@ def test_a_dense_layer_of_16m_synapses_runs_on_lanes_within_1_gb(tmp_path):
     seconds, peak_mib = got
     assert seconds < 20, seconds            # measured: 2.6 s (84 s before issue 19)
     assert peak_mib < 1024, peak_mib        # measured: 453 MiB (7.1 GB, then 1,133 MiB)
+
+
+def test_an_explicit_layer_of_16m_synapses_from_npy_tables_runs_within_1_gb(tmp_path):
+    net = dense_network(tmp_path, 4096, "explicit")
+    got = measure_run(net, "compiled", 1, 100, 120, tmp_path / "cache")  # 1 agent: compiled
+    assert got is not None, "the run failed or timed out"
+    seconds, peak_mib = got
+    assert seconds < 20, seconds            # measured: 2.9 s
+    assert peak_mib < 1024, peak_mib        # measured: 445 MiB

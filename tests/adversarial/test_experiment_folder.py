@@ -139,3 +139,21 @@ def test_huge_parameters_are_refused_at_once(tmp_path, args, message):
     r = invoke("experiment", "--out", str(tmp_path / "exp"), "--platform", "cpu", *args)
     assert r.exit_code == 1 and message in r.output, r.output
     assert time.monotonic() - t0 < 2 and not (tmp_path / "exp").exists()
+
+
+def test_a_changed_npy_table_is_a_changed_network(tmp_path):
+    import numpy as np
+    relay = ROOT / "programs" / "relay.uc"
+    net = tmp_path / "net.yaml"
+    net.write_text(f"populations:\n  A: {{program: {relay}, size: 3}}\n"
+                   f"  B: {{program: {relay}, size: 3}}\nconnections:\n"
+                   "  - {from: A.held_out, to: B.value, type: dense, weight: w.npy, "
+                   "name: layer}\n")
+    np.save(tmp_path / "w.npy", np.eye(3, dtype=np.int8))
+    before = runner.network_fingerprint(str(net))
+    np.save(tmp_path / "w.npy", 2 * np.eye(3, dtype=np.int8))
+    after = runner.network_fingerprint(str(net))
+    assert before["file"] == after["file"]
+    assert runner.fingerprint_change(before, after) == "connection layer's synapses have changed"
+    old = {k: v for k, v in before.items() if k != "connections"}   # an older record
+    assert runner.fingerprint_change(old, before) is None

@@ -366,11 +366,23 @@ def network_fingerprint(network: str) -> dict:
     return {"file": hashlib.sha256(Path(path).read_bytes()).hexdigest(),
             "programs": {name: {"program": Path(pop.program.path).name,
                                 "sha256": _program_digest(pop.program.obj)}
-                         for name, pop in net.populations.items()}}
+                         for name, pop in net.populations.items()},
+            # the synapses themselves: .npy tables beside the file change them too
+            "connections": {c.name: _synapse_digest(c) for c in net.connections}}
+
+
+def _synapse_digest(conn) -> str:
+    import numpy as np
+    h = hashlib.sha256()
+    for a in (conn.mask, conn.weights):
+        h.update(memoryview(np.ascontiguousarray(a)).cast("B"))
+    return h.hexdigest()
 
 
 def fingerprint_change(have: dict, want: dict) -> str | None:
     """What differs between two fingerprints, in words; None when nothing does."""
+    if "connections" not in have:        # recorded before the synapses were fingerprinted
+        want = {k: v for k, v in want.items() if k != "connections"}
     if have == want:
         return None
     hp, wp = have.get("programs", {}), want.get("programs", {})
@@ -382,6 +394,10 @@ def fingerprint_change(have: dict, want: dict) -> str | None:
         if hp[name] != wp[name]:
             return (f"population {name}'s program {wp[name].get('program')} has changed "
                     f"(another source, include or compiler)")
+    hc, wc = have.get("connections", {}), want.get("connections", {})
+    for name in sorted(set(hc) & set(wc)):
+        if hc[name] != wc[name]:
+            return f"connection {name}'s synapses have changed"
     return "the network file has changed"
 
 
