@@ -98,82 +98,137 @@ def median(xs: list[float]) -> float:
     return xs[n // 2] if n % 2 else (xs[n // 2 - 1] + xs[n // 2]) / 2
 
 
+def numpy_learner(agents: int = 10000, updates: int = 300, seed: int = 0) -> float:
+    """Tabular Q-learning of CartPole for many agents as a numpy user writes it:
+    gymnasium's own CartPoleVectorEnv (one environment per agent, all stepped at once),
+    np.digitize for the bins, one float Q-table per agent, every agent updated at once;
+    the same bins, rewards and schedule as :func:`plain_learner`.  Returns agent-updates
+    per second of the loop (its imports and the environment's creation not counted)."""
+    import numpy as np
+    from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
+    env = CartPoleVectorEnv(num_envs=agents)
+    rng = np.random.default_rng(seed)
+    th = np.linspace(-0.2095, 0.2095, 7)[1:-1]
+    om = np.linspace(-0.5, 0.5, 11)
+    q = np.full((agents, 72, 2), -127.0)
+    who = np.arange(agents)
+
+    def state(o):
+        return np.digitize(o[:, 2], th) * 12 + np.digitize(o[:, 3], om)
+
+    obs, _ = env.reset(seed=seed)
+    s, score = state(obs), np.zeros(agents)
+    t = time.perf_counter()
+    for _ in range(updates):
+        eps = np.clip(1.0 - np.log10((score + 1) / 25), 0.1, 1.0)
+        greedy = q[who, s].argmax(axis=1)
+        a = np.where(rng.random(agents) < eps, rng.integers(0, 2, agents), greedy)
+        obs, _, term, trunc, _ = env.step(a)
+        s2 = state(obs)
+        r = np.where(term, -8.0, 8.0)
+        target = np.where(term, r, r + 0.99 * q[who, s2].max(axis=1))
+        q[who, s, a] += eps * (target - q[who, s, a]) / 8
+        score = np.where(term | trunc, 0, score + 1)
+        s = s2                         # the vector env resets a finished agent next step
+    return agents * updates / (time.perf_counter() - t)
+
+
+def engine_seconds(stdout: str) -> float:
+    """The engine's own time of a ``ucc run`` (its 'ran ... in S s' line)."""
+    import re
+    m = re.search(r"^ran .* in ([\d.]+) s", stdout, re.M)
+    if not m:
+        raise SystemExit(f"no 'ran ... in S s' line in:\n{stdout}")
+    return float(m.group(1))
+
+
+def run_ucc(args: list[str], env: dict | None = None) -> tuple[float, str]:
+    """(wall seconds, stdout) of a whole ``ucc`` command."""
+    t = time.perf_counter()
+    r = subprocess.run(UCC + args, cwd=ROOT, capture_output=True, text=True,
+                       env={**os.environ, **(env or {})})
+    dt = time.perf_counter() - t
+    if r.returncode != 0:
+        raise SystemExit(f"ucc {' '.join(args)} failed:\n{r.stdout}{r.stderr}")
+    return dt, r.stdout
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--full", action="store_true", help="also run the full reproduction")
+    ap.add_argument("--full", action="store_true",
+                    help="also run the paper grid (both platforms, judging included)")
     ap.add_argument("--agents", type=int, default=10000)
-    ap.add_argument("--updates", type=int, default=10000,
-                    help="updates per agent of the batched training run (target 1)")
-    ap.add_argument("--short", type=int, default=300,
-                    help="updates per agent of the short batched run printed beside it "
-                         "(0: not run)")
-    ap.add_argument("--rounds", "--repeat", dest="rounds", type=int, default=5,
-                    help="rounds of the ratio targets (each: the plain learner, the ucc "
-                         "runs, the plain learner again); the ratio is the median of the "
-                         "rounds' ratios")
+    ap.add_argument("--updates", type=int, nargs=2, default=[1000, 10000],
+                    help="updates per agent of the two many-agent runs")
+    ap.add_argument("--rounds", "--repeat", dest="rounds", type=int, default=3,
+                    help="rounds of the ratio targets (each: both learners, the ucc runs, "
+                         "both learners again); a ratio is the median of the rounds'")
     args = ap.parse_args()
     rounds = max(1, args.rounds)
-    if args.agents < 1 or args.updates < 1 or args.short < 0:
-        ap.error("--agents and --updates must be at least 1, --short at least 0")
+    if args.agents < 1 or min(args.updates) < 1:
+        ap.error("--agents and --updates must be at least 1")
 
     net = str(ROOT / "programs" / "qlearn.yaml")
     print(f"machine: {os.cpu_count()} cores; load {os.getloadavg()[0]:.2f}")
-    timed(UCC + ["run", net, "--updates", "10"])       # warm the caches: compiled engine,
-    timed(UCC + ["run", net, "--updates", "1", "--agents", "16"])   # lanes engine
-    # 1 and 2 are ratios to the plain learner.  The machine's speed drifts (a shared VM:
-    # the learner alone has measured 25,000-64,000 updates/s on one day), so each round
-    # measures the learner, the ucc runs back to back and the learner again, and each
-    # target's ratio is the median of its per-round ratios: a slow or fast spell moves
-    # both sides.
-    base, r1, r1s, r2, samples = [], [], [], [], []
-
-    def batched(updates):
-        dt = timed(UCC + ["run", net, "--agents", str(args.agents), "--updates",
-                          str(updates)])[0]
-        return args.agents * updates / dt
-
+    timed(UCC + ["run", net, "--updates", "10"])       # warm the caches: one agent,
+    timed(UCC + ["run", net, "--updates", "1", "--agents", "16"])   # many agents
+    # The learners' speed drifts with the machine's (a shared VM), so each round measures
+    # both learners, the ucc runs back to back and both learners again; a ratio is the
+    # median of its rounds' ratios, each against the mean of the round's two samples
+    # (at least their combined rate: conservative for ucc).
+    plain, numpy_, many, one = [], [], {u: [] for u in args.updates}, []
     for _ in range(rounds):
-        b0 = plain_learner()
-        r1.append(batched(args.updates))
-        if args.short:
-            r1s.append(batched(args.short))
-        r2.append(20000 / timed(UCC + ["run", net, "--updates", "20000"])[0])
-        b1 = plain_learner()
-        samples += [b0, b1]
-        base.append((b0 + b1) / 2)    # >= their combined rate (the harmonic mean): it
-        #                               can only make ucc's ratios smaller
-    b = median(base)
-    print(f"plain Python + gymnasium Q-learner: {b:,.0f} updates/s ({1e6 / b:.1f} us per "
-          f"update; median of {rounds} rounds, samples {min(samples):,.0f}-"
-          f"{max(samples):,.0f})\n")
+        b0, n0 = plain_learner(), numpy_learner(args.agents)
+        for u in args.updates:
+            dt, _ = run_ucc(["run", net, "--agents", str(args.agents), "--updates", str(u)])
+            many[u].append(args.agents * u / dt)
+        one.append(20000 / run_ucc(["run", net, "--updates", "20000"])[0])
+        b1, n1 = plain_learner(), numpy_learner(args.agents)
+        plain.append((b0 + b1) / 2)
+        numpy_.append((n0 + n1) / 2)
+    print(f"plain Python + gymnasium Q-learner: {median(plain):,.0f} updates/s; numpy "
+          f"learner over CartPoleVectorEnv, {args.agents:,} agents: {median(numpy_):,.0f} "
+          f"agent-updates/s (medians of {rounds} rounds)\n")
 
-    def spread(q):
-        return f"(rounds: {min(q):.1f}-{max(q):.1f}x)" if rounds > 1 else ""
-
-    def ratio_row(name, rates, unit, need):
-        q = [r / bb for r, bb in zip(rates, base)]
-        row(name, f"{median(rates):,.0f} {unit}", median(q), need, spread=spread(q),
+    def ratio_row(name, rates, against, unit, need):
+        q = [r / b for r, b in zip(rates, against)]
+        spread = f"(rounds: {min(q):.1f}-{max(q):.1f}x)" if rounds > 1 else ""
+        row(name, f"{median(rates):,.0f} {unit}", median(q), need, spread=spread,
             short_rounds=sum(x < need for x in q))
 
-    ratio_row(f"1. {args.agents:,} agents x {args.updates:,} updates (training), whole "
-              "`ucc run`", r1, "agent-upd/s", 100)
-    if args.short:
-        q = [r / bb for r, bb in zip(r1s, base)]
-        print(f"{f'   (short run: {args.agents:,} agents x {args.short:,} updates)':<62} "
-              f"{f'{median(r1s):,.0f} agent-upd/s':>26}   {median(q):8.2f}x (start-up weighs in; "
-              f"not the target)  {spread(q)}")
-    # 5. memory of that run, measured alone
+    for u in args.updates:
+        what = f"{args.agents:,} agents x {u:,} updates, whole `ucc run`"
+        ratio_row(f"{what}: vs numpy", many[u], numpy_, "agent-upd/s", 5)
+        ratio_row(f"{what}: vs plain", many[u], plain, "agent-upd/s", 200)
+    ratio_row("one agent, 20,000 updates, whole `ucc run`: vs plain", one, plain, "upd/s", 3)
+    # one agent, steady: the engine's own rate over 200,000 updates (best of three)
+    steady = max(200000 / engine_seconds(run_ucc(["run", net, "--updates", "200000"])[1])
+                 for _ in range(3))
+    row("one agent, 200,000 updates, the engine's rate (50x Loihi 2)",
+        f"{steady:,.0f} upd/s", steady / 17100, 50)
+    # start-up: a whole run of one update of the cached network (best of three)
+    start = min(run_ucc(["run", net, "--updates", "1"])[0] for _ in range(3))
+    row("start-up: whole `ucc run --updates 1`, build cached", f"{start:.3f} s",
+        0.25 / start, 1)
+    # two threads against one, the engine's own time (best of two each)
+    u = args.updates[0]
+    threads = {n: min(engine_seconds(run_ucc(["run", net, "--agents", str(args.agents),
+                                              "--updates", str(u)],
+                                             {"UCC_THREADS": str(n)})[1])
+                      for _ in range(2)) for n in (1, 2)}
+    row(f"two threads vs one, {args.agents:,} agents x {u:,} updates (engine)",
+        f"{threads[1]:.2f} s / {threads[2]:.2f} s", threads[1] / threads[2], 1.8)
+    # memory of the many-agent run, measured alone
     r = subprocess.run(["/usr/bin/time", "-f", "%M", *UCC, "run", net, "--agents",
                         str(args.agents), "--updates", "2"], cwd=ROOT,
                        capture_output=True, text=True)
     try:
         kib = int(r.stderr.strip().splitlines()[-1])
-        row(f"5. resident memory, {args.agents:,} agents", f"{kib / 1024:,.0f} MiB",
-            2048 / (kib / 1024), 1)
+        row(f"resident memory, {args.agents:,} agents (at most 2 GiB)",
+            f"{kib / 1024:,.0f} MiB", 2048 / (kib / 1024), 1)
     except (ValueError, IndexError):
-        print("5. resident memory: /usr/bin/time is not available")
-    ratio_row("2. one agent, 20,000 updates, whole `ucc run`", r2, "upd/s", 1)
-    # 4. compiling programs/ (an absolute target: the best of three)
+        print("resident memory: /usr/bin/time is not available")
+    # compiling programs/ (an absolute target: the best of three)
     code = ("import glob,time;t=time.perf_counter();from ucc.frontend import compile_file;"
             "from ucc.profile import load_profile;p=load_profile();"
             "[compile_file(f,p) for f in glob.glob('programs/**/*.uc',recursive=True) "
@@ -181,16 +236,15 @@ def main() -> None:
     sec = min(float(subprocess.run([sys.executable, "-c", code], cwd=ROOT,
                                    capture_output=True, text=True,
                                    check=True).stdout.strip()) for _ in range(3))
-    row("4. compile all of programs/ (fresh process)", f"{sec:.3f} s", 0.5 / sec, 1)
-    # 3. the full reproduction
+    row("compile all of programs/ (fresh process; at most 0.5 s)", f"{sec:.3f} s",
+        0.5 / sec, 1)
     if args.full:
         with tempfile.TemporaryDirectory() as d:
-            dt, _ = timed(UCC + ["experiment", "--agents", "100", "--budgets",
-                                 "10000:100000:10000", "--platform", "vm,cpu", "--out", d])
-        row("3. full reproduction (100 agents x 10 budgets x 2)", f"{dt / 60:.1f} min",
-            600 / dt, 1)
+            dt, _ = timed(UCC + ["experiment", "--out", d])
+        row("the paper grid, both platforms, judging included (under 4 min)",
+            f"{dt / 60:.1f} min", 240 / dt, 1)
     else:
-        print("3. full reproduction: not run (python -m benchmarks.speed --full)")
+        print("the paper grid: not run (python -m benchmarks.speed --full)")
 
 
 if __name__ == "__main__":

@@ -49,7 +49,7 @@ from .cgen import (CONN_FIELDS, HEADER, CodegenError, Layout, gate_prefix, instr
                    instruction_signature, kernel, lit, literal_tables, pointer_table,
                    trace_index, written_before_read)
 from .lanes_step import (RUNNER, STATIC_TABLES, emit_block, emit_tables, emit_transfer,
-                         probe_rows)
+                         probe_rows, profile_stages)
 from .plan import Buf, ConnPlan, PopPlan
 from .width import Width, accumulator_plan, fits32, native32, uniform_ports
 
@@ -390,7 +390,8 @@ def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
     import pickle
     from ucc.cache import profile_fingerprint
 
-    parts = [b"bits %d" % bits, profile_fingerprint(net.profile).encode(),
+    parts = [b"bits %d stages %d" % (bits, profile_stages()),
+             profile_fingerprint(net.profile).encode(),
              repr([(i.step, i.pop, i.port, i.neurons, i.value) for i in net.injects]).encode(),
              repr(instruction_signature([ps.prog for ps in pops], kernel(net.profile))).encode()]
     objs: dict = {}

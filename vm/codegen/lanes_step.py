@@ -7,6 +7,8 @@ the compiler's time stays linear in the size of the network; the small ones (beg
 deliver) are inlined into the step loop while the network is small (SMALL_STAGE)."""
 from __future__ import annotations
 
+import os
+
 from ucc.isa.kernels import I64_MAX, I64_MIN, C, CVal
 
 from .. import semantics as sem
@@ -298,6 +300,12 @@ def emit_tables(cp: ConnPlan) -> list[str]:
 INLINE_SMALL_MAX = 160      # populations + connections up to which small stages inline
 
 
+def profile_stages() -> bool:
+    """``UCC_PROFILE_STAGES=1``: no stage is inlined, so that a profiler names each one
+    (benchmarks.profile); the code computes the same, a little slower."""
+    return os.environ.get("UCC_PROFILE_STAGES", "") not in ("", "0")
+
+
 def _block_struct(pplans, cplans) -> list[str]:
     NP, NC = max(len(pplans), 1), max(len(cplans), 1)
     return [
@@ -315,6 +323,7 @@ def _block_struct(pplans, cplans) -> list[str]:
         "#define STAGE static __attribute__((noinline)) void",
         "#define SMALL_STAGE static " + ("inline __attribute__((always_inline)) void"
                                          if len(pplans) + len(cplans) <= INLINE_SMALL_MAX
+                                         and not profile_stages()
                                          else "__attribute__((noinline)) void"),
         "#define BLK void **P = b->P; lane_t *L = b->L; const i64 A = b->A, a0 = b->a0, "
         "nv = b->nv, s = b->s, step = b->step; const int par = b->par; const V VALID = "
