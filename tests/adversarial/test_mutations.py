@@ -40,14 +40,14 @@ MEMORY = 2 << 30                    # bytes of address space a command may add
 # in a command {f} is the mutant, {ws} the workspace, {engine} batched or reference,
 # {infer} the inference network of a policy's discretization
 KINDS = {
-    "source": ("uc", 60, "net/mutant.uc", [
+    "source": ("uc", 50, "net/mutant.uc", [
         ["compile", "{f}", "-o", "{ws}/out.ucx"],
         ["lint", "{f}"]]),
     "object": ("json", 60, "net/mutant.ucx", [
         ["disasm", "{f}"],
         ["lint", "{f}"],
         ["run", "{ws}/net/object.yaml", "--steps", "3", "--engine", "{engine}"]]),
-    "network": ("yaml", 60, "net/mutant.yaml", [
+    "network": ("yaml", 45, "net/mutant.yaml", [
         ["run", "{f}", "--steps", "3", "--engine", "{engine}"],
         ["run", "{f}", "--steps", "3", "--engine", "{engine}", "--save-policy",
          "{ws}/saved.json"],

@@ -51,6 +51,11 @@ STRINGS = ["", "/dev/zero", "/dev/stdin", "/proc/self/status", ".", "..", "/", "
 ODD_BYTES = [b"\x00", b"\xff", b"\xfe\xff", b"\xc3\x28", b"\xed\xa0\x80", b"\xef\xbb\xbf",
              b"\xe9", b"\r", b"\r\n", b"\t", b"\x1b[2J", b"\xf4\x90\x80\x80", b"\x80"]
 DEPTHS = (60, 1000, 100_000)
+# a mutant stays below MAX_NODES values once its aliases are expanded (and so below a
+# few MiB of text): a 200,000-entry list of 72-entry lists, or a line of a long JSON
+# repeated 5,000 times, would cost the generator gigabytes
+MAX_NODES = 1_000_000
+MAX_TEXT = 8 << 20
 # entries of a list made long, per format (pure-Python YAML parsing is the slowest)
 MANY = {"yaml": (100, 1000, 10_000), None: (100, 1000, 10_000, 200_000)}
 
@@ -117,6 +122,26 @@ def _slots(tree) -> list[tuple]:
     return out
 
 
+class TooLarge(Exception):
+    """A tree that would be written with more than MAX_NODES values."""
+
+
+def nodes(tree, limit: int = MAX_NODES) -> int:
+    """The values in ``tree`` with shared containers counted each time they appear (as
+    a reader expanding YAML aliases sees them), counting stops past ``limit``; a
+    recursive tree counts as ``limit + 1``."""
+    count, stack = 0, [(tree, frozenset())]
+    while stack and count <= limit:
+        x, above = stack.pop()
+        count += 1
+        if isinstance(x, (dict, list)):
+            if id(x) in above:
+                return limit + 1
+            inner = above | {id(x)}
+            stack.extend((v, inner) for v in (x.values() if isinstance(x, dict) else x))
+    return count
+
+
 def _alias_bomb(width: int, depth: int):
     """A list holding ``width`` references to a list holding ``width`` references ... :
     written as YAML, every level is an anchor and its aliases (width ** depth leaves
@@ -174,6 +199,8 @@ def mutate_tree(tree, fmt: str, rng: random.Random) -> tuple[str, object]:
         return f"huge value {c[k]}", tree
     if op == "many":
         n = rng.choice(MANY.get(fmt, MANY[None]))
+        unit = (nodes(old) // len(old) if isinstance(old, list) and old else nodes(old)) + 1
+        n = max(1, min(n, MAX_NODES // 2 // unit))
         if isinstance(old, list) and old:
             container[key] = (old * (n // len(old) + 1))[:n]
         elif isinstance(old, dict):
@@ -221,6 +248,8 @@ def _pairs(d) -> list:
 def write_json(v, rng: random.Random) -> str:
     """JSON of a tree, with Pairs' repeated keys and Python's NaN/Infinity; indented or
     not at random."""
+    if nodes(v) > MAX_NODES:
+        raise TooLarge
     indent = rng.choice([None, 1])
     out: list[str] = []
 
@@ -267,6 +296,8 @@ def _toml_value(v) -> str:
 def write_toml(tree) -> str:
     """TOML of a tree: top-level values, then one [table] per mapping (Pairs' keys may
     repeat)."""
+    if nodes(tree) > MAX_NODES:
+        raise TooLarge
     if not isinstance(tree, (dict, Pairs)):
         return "value = " + _toml_value(tree) + "\n"
     lines, tables = [], []
@@ -356,8 +387,8 @@ def _structure(text: str, fmt: str, rng: random.Random) -> tuple[str, str] | Non
         if fmt == "yaml":
             return what, write_yaml(tree, rng)
         return what, _write_deep(write_toml, tree)
-    except RecursionError:                  # a recursive alias, written as JSON or TOML
-        return None
+    except (RecursionError, TooLarge):      # a recursive alias or an expanded alias bomb
+        return None                         # written as JSON or TOML
 
 
 def _csv(rows: list[list[str]], rng: random.Random) -> tuple[str, str]:
@@ -417,7 +448,7 @@ def _tokens(text: str, fmt: str, rng: random.Random) -> tuple[str, str]:
         return f"delete line {i + 1}", "\n".join(lines)
     if op == "repeat line":
         i = rng.randrange(len(lines))
-        n = rng.choice([1, 2, 5000])
+        n = max(1, min(rng.choice([1, 2, 5000]), MAX_TEXT // 2 // (len(lines[i]) + 1)))
         lines[i:i + 1] = [lines[i]] * (n + 1)
         return f"line {i + 1} {n + 1} times", "\n".join(lines)
     if op in ("number", "name", "string"):
