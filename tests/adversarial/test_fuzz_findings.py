@@ -122,3 +122,21 @@ def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
     assert r.exit_code == status, r.output
     assert "E0999" not in r.output and (code is None or f"[{code}]" in r.output), r.output
     assert part in r.output, r.output
+
+
+def test_the_network_lint_reads_the_connection_list_once(tmp_path, monkeypatch):
+    # found by the fuzz: a line of connections repeated 5,000 times made `ucc lint` take
+    # 18 s (each warning's position listed every connection again); counted here, not
+    # timed, so that a fast machine cannot hide the quadratic walk
+    from vm.yamlnode import Y
+    shutil.copy(ROOT / "programs" / "gate.uc", tmp_path)
+    shutil.copy(ROOT / "programs" / "relay.uc", tmp_path)
+    line = "  - {from: G.fire, to: R.emit, type: one_to_one, weight: 1}\n"
+    ring = (ROOT / "programs" / "ring_relay.yaml").read_text()
+    (tmp_path / "net.yaml").write_text(ring.replace(line, line * 300))
+    listed = []
+    items = Y.items
+    monkeypatch.setattr(Y, "items", lambda self: listed.append(self.path) or items(self))
+    r = CliRunner().invoke(main, ["lint", str(tmp_path / "net.yaml")])
+    assert r.exit_code == 0 and "W1602" in r.output, r.output
+    assert 0 < listed.count("connections") <= 3, listed.count("connections")

@@ -28,6 +28,9 @@ class Where:
     def __init__(self, net: Network, text: str | None = None):
         self.file = net.file
         self.top: dict[str, Y] = {}
+        self._seqs: dict[str, list[Y]] = {}
+        self._maps: dict[int, tuple] = {}
+        self._probes: dict | None = None
         try:
             if text is None:
                 text = Path(net.file).read_text(encoding="utf-8")
@@ -37,11 +40,19 @@ class Where:
             pass
 
     def _seq(self, key: str) -> list[Y]:
-        y = self.top.get(key)
-        return y.items() if y is not None and y.is_seq else []
+        # each list is made once: a check asks for one entry per connection, and a
+        # network of 10,000 connections made the lint quadratic (minutes)
+        if key not in self._seqs:
+            y = self.top.get(key)
+            self._seqs[key] = y.items() if y is not None and y.is_seq else []
+        return self._seqs[key]
 
     def _map(self, y: Y | None) -> dict[str, Y]:
-        return y.mapping() if y is not None and y.is_map else {}
+        if y is None or not y.is_map:
+            return {}
+        if id(y.node) not in self._maps:
+            self._maps[id(y.node)] = (y.node, y.mapping())    # the node, kept alive
+        return self._maps[id(y.node)][1]
 
     @staticmethod
     def key_span(y: Y) -> Span:
@@ -86,10 +97,12 @@ class Where:
         return sub.span if sub is not None else items[index].span
 
     def probe(self, key: str) -> Span | None:
-        for y in self._seq("probes"):
-            if y.is_scalar and y.value() == key:
-                return y.span
-        return None
+        if self._probes is None:
+            self._probes = {}
+            for y in reversed(self._seq("probes")):          # the first of a repeat wins
+                if y.is_scalar:
+                    self._probes[y.value()] = y.span
+        return self._probes.get(key)
 
 
 class Context:
