@@ -103,7 +103,9 @@ def _zoo(rng: random.Random, old):
     if isinstance(old, str):
         choices += [near_miss(old, rng), old * 3, old.upper()]
     if isinstance(old, (int, float)) and not isinstance(old, bool):
-        choices += [-old, old * 1000, old + 1, old - 1, str(old), float(old)]
+        choices += [-old, old * 1000, old + 1, old - 1, str(old)]
+        if abs(old) < 1e300:
+            choices.append(float(old))
     return rng.choice(choices)
 
 
