@@ -15,6 +15,8 @@ if sys.version_info >= (3, 11):
 else:                                   # Python 3.10: tomllib's own source, as tomli
     import tomli as tomllib
 
+from .isa.table import INSTRUCTIONS     # noqa: E402 - after the tomllib choice
+
 PROFILE_DIR = Path(__file__).parent / "profiles"
 MAX_PROFILE_BYTES = 1 << 20      # a chip profile is a few dozen lines
 
@@ -76,6 +78,17 @@ class Profile:
     accumulator: str
     delay_bits: int = 6            # learning-engine delay variable d (Lava's tag_2), unsigned
     path: str = ""
+
+    def field_width(self, kind: str) -> int:
+        """The bits of an instruction word's operand field of this kind (ucc.isa.table's
+        operand kinds; ucc.isa.encoding lays the fields out)."""
+        return {
+            "rd": self.reg_bits, "ra": self.reg_bits, "rb": self.reg_bits,
+            "simm": self.imm_bits, "uimm": self.imm_bits, "wimm": self.wide_imm_bits,
+            "hi": self.state_bits - self.imm_bits, "sh": self.shift_bits,
+            "pin": self.port_bits, "pout": self.port_bits, "tr": self.port_bits,
+            "target": self.addr_bits,
+        }[kind]
 
     # ---- derived ranges (two's complement) ----
     @staticmethod
@@ -143,6 +156,18 @@ def _validate(p: Profile, where: str) -> None:
     if p.shift_bits > p.state_bits.bit_length():
         raise bad("shift_bits", f"shift amounts up to {(1 << p.shift_bits) - 1} exceed the "
                                 f"{p.state_bits}-bit state")
+    top = max(ins.opcode for ins in INSTRUCTIONS)
+    if top >= 1 << p.opcode_bits:
+        raise bad("opcode_bits", f"{p.opcode_bits} bits cannot hold opcode {top:#x} "
+                                 f"(at least {top.bit_length()})")
+    for ins in INSTRUCTIONS:
+        widths = [p.field_width(k) for k in ins.operands]
+        if p.opcode_bits + sum(widths) > p.word_bits:
+            parts = " + ".join([f"opcode {p.opcode_bits}"] +
+                               [f"{k} {w}" for k, w in zip(ins.operands, widths)])
+            raise bad("word_bits", f"{p.word_bits} bits cannot hold the fields of "
+                                   f"'{ins.mnemonic}': {parts} = "
+                                   f"{p.opcode_bits + sum(widths)} bits")
 
 
 def builtin_profiles() -> list[str]:

@@ -58,6 +58,14 @@ CASES = {
         "chip.toml", PROFILE + "#" * (1 << 20) + "\n",
         ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
         "larger than 1,048,576 bytes"),
+    "a chip profile whose fields do not fit its word": (
+        "chip.toml", PROFILE.replace("opcode_bits = 6", "opcode_bits = 10"),
+        ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
+        "key 'word_bits': 32 bits cannot hold the fields of 'addi': opcode 10 + rd 4"),
+    "a chip profile whose opcodes do not fit": (
+        "chip.toml", PROFILE.replace("opcode_bits = 6", "opcode_bits = 4"),
+        ["disasm", "{d}/relay.ucx", "--chip", "{f}"], 1, "E0912",
+        "key 'opcode_bits': 4 bits cannot hold opcode 0x3f"),
     "a bare CR in a row of agents.csv": (
         "agents.csv", f"{HEADER}\n{ROW}\n{ROW_CR}\n", REPORT, 1,
         "E0930", "agents.csv:3: not a row of an agent: not CSV"),
@@ -107,6 +115,7 @@ def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
     for program in (ROOT / "programs").glob("*.uc"):
         shutil.copy(program, tmp_path)
     (tmp_path / "agents.csv").write_text(AGENTS)
+    (tmp_path / "relay.ucx").write_text(OBJECT)
     f = tmp_path / file_name
     if text is None:
         os.mkfifo(f)

@@ -18,13 +18,7 @@ class EncodingError(Exception):
 
 
 def field_width(kind: str, p: Profile) -> int:
-    return {
-        "rd": p.reg_bits, "ra": p.reg_bits, "rb": p.reg_bits,
-        "simm": p.imm_bits, "uimm": p.imm_bits, "wimm": p.wide_imm_bits,
-        "hi": p.state_bits - p.imm_bits, "sh": p.shift_bits,
-        "pin": p.port_bits, "pout": p.port_bits, "tr": p.port_bits,
-        "target": p.addr_bits,
-    }[kind]
+    return p.field_width(kind)
 
 
 def operand_range(kind: str, p: Profile) -> tuple[int, int]:
