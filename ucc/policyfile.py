@@ -85,8 +85,11 @@ def validate(d: Any, where: str = "policy") -> Policy:
         if not isinstance(e, list) or len(e) != n:
             raise PolicyError(f"{name}: expected a list of {n} numbers")
         for j, v in enumerate(e):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise PolicyError(f"{name}[{j}]: expected a finite number, got {v!r}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or (
+                    isinstance(v, int) and abs(v).bit_length() > 63) or (
+                    isinstance(v, float) and not math.isfinite(v)):
+                raise PolicyError(f"{name}[{j}]: expected a finite number of at most 64 "
+                                  f"bits, got {str(v)[:40]}")
         if any(not (a < b) for a, b in zip(e, e[1:])):
             raise PolicyError(f"{name}: edges must be strictly increasing, got {e!r}")
     q = d.get("q")

@@ -8,6 +8,7 @@ code of its diagnostic and a part of the message); ``{f}`` is the file and ``{d}
 folder in the command.  A text of None makes the file a FIFO."""
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -17,10 +18,12 @@ import pytest
 from click.testing import CliRunner
 
 from tests.support.limits import deadline
+from tests.support.policies import falling_policy
 from ucc.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 PROFILE = (ROOT / "ucc" / "profiles" / "loihi2.toml").read_text()
+POLICY = json.dumps(falling_policy(0.5))
 RELAY = "populations:\n  A: {program: relay.uc, size: 2}\n"
 INFER = (ROOT / "programs" / "qlearn-infer.yaml").read_text()
 SAVE = ["run", "{f}", "--steps", "3", "--engine", "batched", "--save-policy", "{d}/p.json"]
@@ -91,6 +94,10 @@ CASES = {
     "an object without a name": (
         "relay.ucx", OBJECT.replace('"name": "relay",', "", 1), ["disasm", "{f}"], 1,
         "E0901", "malformed ucc object: missing key 'name'"),
+    "a policy whose edge is a 400-digit integer": (
+        "p.json", POLICY.replace("[-2.0,", "[" + "9" * 400 + ",", 1),
+        ["eval", "{f}", "--trials", "1"], 1, "E0920",
+        "edges[1] (theta_dot)[0]: expected a finite number of at most 64 bits"),
     "a policy section whose inputs are a list": (
         "net.yaml", INFER.replace("  inputs: Ip", "  inputs: [Ip]"), SAVE, 1, "E1103",
         "policy.inputs: expected a population name, got a list"),
