@@ -8,6 +8,7 @@ code of its diagnostic and a part of the message); ``{f}`` is the file and ``{d}
 folder in the command.  A text of None makes the file a FIFO."""
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -17,10 +18,12 @@ import pytest
 from click.testing import CliRunner
 
 from tests.support.limits import deadline
+from tests.support.policies import falling_policy
 from ucc.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 PROFILE = (ROOT / "ucc" / "profiles" / "loihi2.toml").read_text()
+POLICY = json.dumps(falling_policy(0.5))
 RELAY = "populations:\n  A: {program: relay.uc, size: 2}\n"
 INFER = (ROOT / "programs" / "qlearn-infer.yaml").read_text()
 SAVE = ["run", "{f}", "--steps", "3", "--engine", "batched", "--save-policy", "{d}/p.json"]
@@ -58,6 +61,14 @@ CASES = {
         "chip.toml", PROFILE + "#" * (1 << 20) + "\n",
         ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
         "larger than 1,048,576 bytes"),
+    "a chip profile whose fields do not fit its word": (
+        "chip.toml", PROFILE.replace("opcode_bits = 6", "opcode_bits = 10"),
+        ["compile", "{d}/relay.uc", "--chip", "{f}", "-o", "-"], 1, "E0912",
+        "key 'word_bits': 32 bits cannot hold the fields of 'addi': opcode 10 + rd 4"),
+    "a chip profile whose opcodes do not fit": (
+        "chip.toml", PROFILE.replace("opcode_bits = 6", "opcode_bits = 4"),
+        ["disasm", "{d}/relay.ucx", "--chip", "{f}"], 1, "E0912",
+        "key 'opcode_bits': 4 bits cannot hold opcode 0x3f"),
     "a bare CR in a row of agents.csv": (
         "agents.csv", f"{HEADER}\n{ROW}\n{ROW_CR}\n", REPORT, 1,
         "E0930", "agents.csv:3: not a row of an agent: not CSV"),
@@ -83,6 +94,10 @@ CASES = {
     "an object without a name": (
         "relay.ucx", OBJECT.replace('"name": "relay",', "", 1), ["disasm", "{f}"], 1,
         "E0901", "malformed ucc object: missing key 'name'"),
+    "a policy whose edge is a 400-digit integer": (
+        "p.json", POLICY.replace("[-2.0,", "[" + "9" * 400 + ",", 1),
+        ["eval", "{f}", "--trials", "1"], 1, "E0920",
+        "edges[1] (theta_dot)[0]: expected a finite number of at most 64 bits"),
     "a policy section whose inputs are a list": (
         "net.yaml", INFER.replace("  inputs: Ip", "  inputs: [Ip]"), SAVE, 1, "E1103",
         "policy.inputs: expected a population name, got a list"),
@@ -107,6 +122,7 @@ def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
     for program in (ROOT / "programs").glob("*.uc"):
         shutil.copy(program, tmp_path)
     (tmp_path / "agents.csv").write_text(AGENTS)
+    (tmp_path / "relay.ucx").write_text(OBJECT)
     f = tmp_path / file_name
     if text is None:
         os.mkfifo(f)
@@ -122,3 +138,21 @@ def test_a_finding_ends_in_its_diagnostic(tmp_path, name):
     assert r.exit_code == status, r.output
     assert "E0999" not in r.output and (code is None or f"[{code}]" in r.output), r.output
     assert part in r.output, r.output
+
+
+def test_the_network_lint_reads_the_connection_list_once(tmp_path, monkeypatch):
+    # found by the fuzz: a line of connections repeated 5,000 times made `ucc lint` take
+    # 18 s (each warning's position listed every connection again); counted here, not
+    # timed, so that a fast machine cannot hide the quadratic walk
+    from vm.yamlnode import Y
+    shutil.copy(ROOT / "programs" / "gate.uc", tmp_path)
+    shutil.copy(ROOT / "programs" / "relay.uc", tmp_path)
+    line = "  - {from: G.fire, to: R.emit, type: one_to_one, weight: 1}\n"
+    ring = (ROOT / "programs" / "ring_relay.yaml").read_text()
+    (tmp_path / "net.yaml").write_text(ring.replace(line, line * 300))
+    listed = []
+    items = Y.items
+    monkeypatch.setattr(Y, "items", lambda self: listed.append(self.path) or items(self))
+    r = CliRunner().invoke(main, ["lint", str(tmp_path / "net.yaml")])
+    assert r.exit_code == 0 and "W1602" in r.output, r.output
+    assert 0 < listed.count("connections") <= 3, listed.count("connections")
