@@ -105,6 +105,7 @@ CODES: dict[str, Code] = {
         "E0916": "a file of the wrong kind for the command",
         "E0917": "unknown template for `ucc new --from`",
         "E0918": "a command needs an optional package that is not installed",
+        "E0919": "out of memory (more than vm.cost's estimate was needed or allowed)",
         "E0999": "internal error (a bug in ucc: please report it)",
     }),
     **_family("ucc.cli.eval", {

@@ -173,3 +173,13 @@ def test_an_explicit_layer_of_16m_synapses_from_npy_tables_runs_within_1_gb(tmp_
     seconds, peak_mib = got
     assert seconds < 20, seconds            # measured: 2.9 s
     assert peak_mib < 1024, peak_mib        # measured: 445 MiB
+
+
+def test_memory_that_runs_out_anyway_is_a_diagnostic(tmp_path, monkeypatch):
+    def no_memory(*args, **kwargs):
+        raise MemoryError("Unable to allocate 247. MiB for an array")
+    monkeypatch.setattr(vm_sim, "State", no_memory)
+    r = run_cli(["run", str(ROOT / "programs" / "ring_relay.yaml"), "--steps", "1"])
+    assert r.exit_code == 1
+    assert "error[E0919]: out of memory (Unable to allocate 247. MiB" in r.output
+    assert "E0999" not in r.output

@@ -123,6 +123,11 @@ def guarded(fn: Callable) -> Callable:
             stdout_closed()
         except OSError as e:
             emit([Diagnostic("error", "E0910", _os_message(e))], fmt)
+        except MemoryError as e:         # past the estimate (vm.cost): the machine said no
+            detail = f" ({e})" if str(e) else ""
+            emit([Diagnostic("error", "E0919", f"out of memory{detail}", None,
+                             ["`ucc map NET.yaml --agents N --steps S` shows what a run "
+                              "needs; run fewer agents or steps, or probe less"])], fmt)
         except KeyboardInterrupt:        # Ctrl-C: the shell's convention, 128 + SIGINT
             click.echo("ucc: interrupted", err=True)
             sys.exit(EXIT_INTERRUPTED)
