@@ -199,6 +199,13 @@ def _profile_file(tmp):
     load_profile(tmp / "chp.toml")
 
 
+def _npy_table(tmp):
+    from vm.loader import load_network
+    p = _files(tmp) / "net.yaml"
+    p.write_text(NET.format(extra="").replace("weight: 1,", "weight: weigts.npy,"))
+    load_network(p)
+
+
 # id -> (driver, the suggestion it must produce)
 DRIVERS = {
     # the .uc front end
@@ -238,6 +245,7 @@ DRIVERS = {
         t / "nett.yaml"), "net.yaml"), "'TMP/net.yaml'"),
     "missing-program": (net(net_text="populations:\n  A: {program: sr.uc, size: 1}\n"),
                         "'src.uc'"),
+    "missing-npy-table": (in_tmp(_npy_table, "weights.npy"), "'TMP/weights.npy'"),
     "program-template": (net(net_text="populations:\n  A: {program: <lfi>, size: 1}\n"),
                          "'lif'"),
     "top-level-key": (net(net_text="populatons:\n  A: {program: src.uc, size: 1}\n"),
