@@ -32,9 +32,11 @@ def _construct(node):
     # process: its memo of constructed nodes is emptied after each value
     try:
         return _CONSTRUCTOR.construct_object(node, deep=True)
-    finally:
+    finally:                       # also after an error part-way through a value
         _CONSTRUCTOR.constructed_objects.clear()
         _CONSTRUCTOR.recursive_objects.clear()
+        _CONSTRUCTOR.state_generators.clear()
+        _CONSTRUCTOR.deep_construct = False
 
 
 class Y:
