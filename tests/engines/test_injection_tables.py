@@ -55,3 +55,22 @@ def test_the_generated_code_does_not_grow_with_the_entries():
         src, _ = cgen.generate(net, list(st.pops.values()), list(st.conns))
         return sum(1 for line in src.splitlines() if not line.startswith("static const"))
     assert code_lines(5000) == code_lines(40)
+
+
+def test_an_entry_listing_every_neuron_of_a_uniform_port_adds_once(engine):
+    # a port whose synapses are the same for every neuron holds one sum on the lanes
+    # engine; an entry that lists all its neurons must add to that sum once, not N times
+    net = network(P)
+    relay = relay_obj()
+    add_pop(net, "X", relay, 5)
+    add_pop(net, "Y", relay, 3)
+    connect(net, "X", "out", "Y", "data", [[1] * 5] * 3)
+    net.injects.append(Inject(0, "Y", 0, None, 1))
+    net.injects.append(Inject(0, "Y", 1, [0, 1, 2], 7))
+    net.injects.append(Inject(2, "Y", 0, None, 1))
+    net.injects.append(Inject(2, "Y", 1, [2, 0, 1, 1], -3))
+    sims = [Simulation(net, agents=3, seed=2, engine=e) for e in ("reference", engine)]
+    for sim in sims:
+        sim.run(5)
+    assert sims[0].get("Y", "value").tolist() == [[6, 6, 6]] * 3     # 7 + 1, then -3 + 1
+    D.assert_same(([sims[0].snapshot()], None), ([sims[1].snapshot()], None))

@@ -169,10 +169,13 @@ class InjectionTable:
                 f"{indent}}}"]
 
 
-def injection_tables(net, pindex: dict, sizes: list[int], ports: list[int]
-                     ) -> list[InjectionTable]:
+def injection_tables(net, pindex: dict, sizes: list[int], ports: list[int],
+                     whole: frozenset = frozenset()) -> list[InjectionTable]:
     """The network file's injections grouped by (population, port), entries by step
-    (file order within a step: addition, so the order does not change a sum)."""
+    (file order within a step: addition, so the order does not change a sum).  An entry
+    into a port of ``whole`` ((population, port) pairs that hold one sum for all their
+    neurons: the lanes engine's uniform ports, where every entry lists every neuron) is
+    an all-neuron entry: one addition to that sum."""
     tables: dict = {}
     for inj in sorted(net.injects, key=lambda x: x.step):
         k = pindex[inj.pop]
@@ -182,7 +185,7 @@ def injection_tables(net, pindex: dict, sizes: list[int], ports: list[int]
             t = tables[(k, int(inj.port))] = InjectionTable(len(tables), k, int(inj.port))
         t.steps.append(int(inj.step))
         t.values.append(int(inj.value))
-        if inj.neurons is None:
+        if inj.neurons is None or (k, int(inj.port)) in whole:
             t.lo.append(-1)
             t.hi.append(-1)
         else:

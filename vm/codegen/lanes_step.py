@@ -376,14 +376,16 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         o.append(f"  if (snd) sd[{k}][par] = 1;")
         o.append(f"  b->idle[{k}] = g_skip && !tch[{k}] && !snd && !chg;")
         o.append("}")
-    tables = injection_tables(net, pindex, [pp.N for pp in pplans], [pp.pin for pp in pplans])
+    uniform = frozenset((pp.k, q) for pp in pplans for q in range(pp.pin) if pp.accu[q])
+    tables = injection_tables(net, pindex, [pp.N for pp in pplans], [pp.pin for pp in pplans],
+                              uniform)
     for t in tables:
         o += t.c_arrays()
     o.append("STAGE injections(blk_t *b) { BLK")
     for t in tables:
         pp = pplans[t.k]
         one = f"for (int l = 0; l < nv; l++) {_acc_elem(pp, t.port, 'n')} += v;"
-        # a uniform port holds one sum for all neurons, and only all-neuron entries reach it
+        # a uniform port holds one sum for all neurons; its entries are all-neuron ones
         every = (f"{{ const i64 n = 0; {one} }}" if pp.accu[t.port] else
                  f"for (i64 n = 0; n < {pp.N}; n++) {{ {one} }}")
         o += [line.replace("TOUCHED", f"tch[{pp.k}] = 1;")
