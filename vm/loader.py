@@ -324,16 +324,46 @@ def _npy(y: Y, base: Path, ndim: int, what: str) -> np.ndarray | None:
         raise y.err("E1100", f"{rel}: no such file", did_you_mean_file(str(path))) from None
     except OSError as e:
         raise y.err("E1100", f"{rel}: cannot read: {e.strerror}") from None
+    a = _npy_array(y, rel, raw, ndim, what)
+    if a.dtype.kind == "u" and a.size and int(a.max()) > np.iinfo(np.int64).max:
+        k = int(np.argmax(a > np.iinfo(np.int64).max))
+        raise y.err("E1107", f"{rel}: element {list(map(int, np.unravel_index(k, a.shape)))} "
+                             f"is {int(a.flat[k])}, outside the 64-bit signed range")
+    return a.astype(np.int64) if a.dtype == np.uint64 else a
+
+
+def _npy_array(y: Y, rel: str, raw: bytes, ndim: int, what: str) -> np.ndarray:
+    """The array of a .npy file's bytes, read in place: its header checked against the
+    bytes that follow it before anything is allocated (a header may claim any shape)."""
     import io
+
+    from numpy.lib import format as npy
+    f = io.BytesIO(raw)
     try:
-        a = np.load(io.BytesIO(raw), allow_pickle=False)
-    except (ValueError, OSError, EOFError) as e:
+        version = npy.read_magic(f)
+        header = {(1, 0): npy.read_array_header_1_0, (2, 0): npy.read_array_header_2_0}.get(
+            version)
+        if header is None:
+            raise ValueError(f"format version {version[0]}.{version[1]} is not supported")
+        try:
+            shape, fortran, dtype = header(f, max_header_size=10000)
+        except TypeError:                  # numpy before 1.24: no max_header_size
+            shape, fortran, dtype = header(f)
+    except (ValueError, OSError, EOFError, SyntaxError) as e:
         raise y.err("E1101", f"{rel}: not a .npy array file ({e})") from None
-    del raw
-    if not isinstance(a, np.ndarray) or a.dtype.kind not in "iu" or a.ndim != ndim:
-        got = f"{a.ndim}-D {a.dtype}" if isinstance(a, np.ndarray) else type(a).__name__
-        raise y.err("E1103", f"{rel}: expected a {ndim}-D integer array ({what}), got {got}")
-    return a.astype(np.int64) if a.dtype.kind == "u" and a.dtype.itemsize == 8 else a
+    if dtype.kind not in "iu" or len(shape) != ndim:
+        raise y.err("E1103", f"{rel}: expected a {ndim}-D integer array ({what}), got "
+                             f"{len(shape)}-D {dtype}")
+    count = 1
+    for n in shape:
+        count *= int(n)
+    if count * dtype.itemsize != len(raw) - f.tell():
+        raise y.err("E1101", f"{rel}: not a .npy array file (its header says "
+                             f"{' x '.join(map(str, shape)) or 'a scalar'} of {dtype}, "
+                             f"{count * dtype.itemsize:,} bytes; {len(raw) - f.tell():,} "
+                             f"follow)")
+    a = np.frombuffer(raw, dtype=dtype, count=count, offset=f.tell())
+    return a.reshape(shape, order="F" if fortran else "C")
 
 
 def _npy_range(y: Y, a: np.ndarray, lo: int, hi: int, code: str = "E1107") -> np.ndarray:

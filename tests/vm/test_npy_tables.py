@@ -74,8 +74,24 @@ BAD = [
      "E1115", "1 weights, the index lists need 5"),
     ("pre: pre.npy, post: [0, 0, 3, 1, 2], weight: 1", {"pre": PRE}, "E1103",
      "'post' must be a .npy file too"),
-    ("pre: obj.npy, post: post.npy, weight: 1", {"post": POST}, "E1101", "not a .npy array"),
+    ("pre: obj.npy, post: post.npy, weight: 1", {"post": POST}, "E1103",
+     "1-D integer array (a list of neuron indices), got 1-D object"),
+    ("pre: pre.npy, post: post.npy, weight: w.npy",
+     {"pre": PRE, "post": POST, "w": np.array([1, 2, 2 ** 64 - 1, 4, 5], np.uint64)},
+     "E1107", "element [2] is 18446744073709551615, outside the 64-bit signed range"),
+    ("pre: huge.npy, post: post.npy, weight: 1", {"post": POST}, "E1101",
+     "its header says 99999999999999 of int64"),
+    ("pre: cut.npy, post: post.npy, weight: 1", {"post": POST}, "E1101", "40 bytes; 16 follow"),
 ]
+
+
+def _header_only(path, shape, data: bytes) -> None:
+    """A .npy file whose header claims ``shape`` of int64, followed by ``data``."""
+    from numpy.lib import format as npy
+    with open(path, "wb") as f:
+        npy.write_array_header_1_0(f, {"descr": "<i8", "fortran_order": False,
+                                       "shape": shape})
+        f.write(data)
 
 
 @pytest.mark.parametrize("keys, arrays, code, text", BAD, ids=[b[2] + "-" + str(i)
@@ -84,10 +100,22 @@ def test_a_bad_table_is_a_diagnostic_at_its_key(tmp_path, keys, arrays, code, te
     path = _net(tmp_path, f"  - {{from: A.held_out, to: B.value, type: explicit, {keys}}}\n",
                 **arrays)
     np.save(tmp_path / "obj.npy", np.array([{"a": 1}], dtype=object), allow_pickle=True)
+    _header_only(tmp_path / "huge.npy", (99999999999999,), b"")
+    _header_only(tmp_path / "cut.npy", (5,), bytes(16))      # 5 int64 need 40 bytes
     r = run_cli(["map", str(path)])
     assert r.exit_code == 1, r.output
     assert f"error[{code}]" in r.output and text in r.output, r.output
     assert "net.yaml:5:" in r.output and "E0999" not in r.output
+
+
+def test_big_endian_and_fortran_order_tables_read_as_numpy_does(tmp_path):
+    rows = np.arange(-10, 10).reshape(4, 5)
+    lists = _net(tmp_path, f"  - {{from: A.held_out, to: B.value, type: dense, "
+                           f"weight: {rows.tolist()}}}\n")
+    for a in (rows.astype(">i2"), np.asfortranarray(rows)):
+        arrays = _net(tmp_path, "  - {from: A.held_out, to: B.value, type: dense, "
+                                "weight: m.npy}\n", m=a)
+        assert _synapses(arrays) == _synapses(lists)
 
 
 def test_a_fifo_as_a_table_is_refused_without_blocking(tmp_path):
