@@ -56,9 +56,10 @@ def classify(symbol: str, dso: str, pops: list[str], conns: list[str]) -> tuple[
         if symbol == "transfer":
             return "transfers", "transfer"
         return "per-step bookkeeping", symbol
-    if dso.startswith("libc") and ("memset" in symbol or "memcpy" in symbol
-                                   or "memmove" in symbol):
-        return "per-step bookkeeping", "libc " + symbol.split("_")[2]
+    if dso.startswith("libc"):
+        for name in ("memset", "memcpy", "memmove"):
+            if name in symbol:
+                return "per-step bookkeeping", "libc " + name
     if dso.startswith("[kernel") or dso == "[unknown]" and symbol.startswith("0xffff"):
         return "kernel", "page faults" if "fault" in symbol or "clear_page" in symbol \
             else "other"

@@ -78,6 +78,18 @@ def profile_fingerprint(profile) -> str:
     return repr([(f.name, getattr(profile, f.name)) for f in dataclasses.fields(profile)])
 
 
+def array_digest(*arrays) -> bytes:
+    """The sha256 of numpy arrays' bytes (and shapes and types), read in place: a copy of
+    a 16.7M-synapse weight matrix would be 134 MB."""
+    import numpy as np
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype.str}{a.shape}".encode())
+        h.update(memoryview(a).cast("B"))
+    return h.digest()
+
+
 def key(kind: str, *parts: str | bytes) -> str | None:
     """The entry name for ``parts`` (None when the cache is off or ucc's code unreadable)."""
     if not enabled():

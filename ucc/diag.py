@@ -97,6 +97,12 @@ def did_you_mean(name: str, candidates: Iterable[str], show=None,
     return "did you mean " + " or ".join(f"'{c}'" for c in shown) + "?"
 
 
+def python_error_text(e: Exception) -> str:
+    """A Python error's message for a user, without Python's advice to the programmer
+    (an integer of over 4,300 digits: "...; use sys.set_int_max_str_digits() to ...")."""
+    return str(e).split("; use sys.")[0]
+
+
 def did_you_mean_file(path: str | os.PathLike, shown_as: str | None = None) -> str:
     """A 'did you mean' note for a file that does not exist, or '': the files of its
     folder with its extension whose names are near its name, else the files with its

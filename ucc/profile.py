@@ -202,8 +202,9 @@ def load_profile(name_or_path: str | Path | None = None) -> Profile:
     except tomllib.TOMLDecodeError as e:
         raise ProfileError(f"{where}: not a valid TOML chip profile: {e}") from None
     except ValueError as e:                 # an integer of over 4,300 digits
+        from .diag import python_error_text
         raise ProfileError(f"{where}: not a valid chip profile: "
-                           f"{str(e).split('; use sys.')[0]}") from None
+                           f"{python_error_text(e)}") from None
     except RecursionError:
         raise ProfileError(f"{where}: not a valid chip profile: arrays or tables nested "
                            f"too deeply") from None

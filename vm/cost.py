@@ -17,18 +17,19 @@ import os
 import resource
 from dataclasses import dataclass, field
 
+from .codegen.cgen import LITERAL_SYNAPSES
+from .state import port_counts
+
 I64 = 8
 
 # bytes of generated source: constant, per population, per program word, per connection,
 # per synapse of a small connection (literal tables), per injection entry
 CODE_MODEL = {"compiled": (2300, 2120, 114, 810, 10, 20),
               "lanes": (11200, 4850, 220, 1240, 16.5, 21)}
-LITERAL_SYNAPSES = 4096        # vm.codegen.cgen: larger connections bind their tables
 # seconds the C compiler takes per byte of generated source (gcc -O2, 2.0 GHz; qlearn.yaml:
 # 1.0 s for 171 kB of C, 2.8 s for 328 kB of C++ lanes)
 COMPILE_SECONDS_PER_BYTE = {"compiled": 6.0e-6, "lanes": 8.5e-6}
-# bytes per synapse each engine holds beyond the State (benchmarks.scaling, 16.7M synapses)
-ENGINE_SYNAPSE_BYTES = {"reference": 0, "batched": 8, "compiled": 8, "lanes": 8}
+LANE_BYTES = 4 * 16            # one int32 value in each of a block's 16 lanes
 MACHINE_SHARE = 0.9            # a run may plan for this share of the machine's memory
 
 
@@ -53,15 +54,6 @@ class Cost:
         return self.code.get(engine, 0) * COMPILE_SECONDS_PER_BYTE.get(engine, 0.0)
 
 
-def _ports(prog) -> tuple[int, int]:
-    """The accumulators and output buffers :class:`vm.state.PopState` allocates."""
-    pin = max([len(prog.inputs)] + [op.port + 1 for op in prog.ops if op.klass == "read"]
-              + [1])
-    pout = max([len(prog.outputs)] + [op.port + 1 for op in prog.ops if op.klass == "send"]
-               + [1])
-    return pin, pout
-
-
 def estimate(net, agents: int, steps: int = 0, probes=(), conn_probes=()) -> Cost:
     """The cost of running ``net`` with ``agents`` agents for ``steps`` steps with the
     given neuron and connection probes (vm.spec.Probe, vm.probes.ConnProbe)."""
@@ -69,7 +61,7 @@ def estimate(net, agents: int, steps: int = 0, probes=(), conn_probes=()) -> Cos
     c = Cost(agents)
     words = 0
     for name, pop in net.populations.items():
-        pin, pout = _ports(pop.program)
+        pin, pout = port_counts(pop.program)
         N = pop.size
         traces = max(prof.traces, 1)
         per = (N * (I64 * (prof.registers + 3 * pin + 2 * pout + traces) + 2 * pout)
@@ -99,8 +91,8 @@ def estimate(net, agents: int, steps: int = 0, probes=(), conn_probes=()) -> Cos
             c.state_per_agent += I64                  # its clip counter
         c.shared += shared
         c.parts.append((shared, what))
-        for e, b in ENGINE_SYNAPSE_BYTES.items():
-            c.engine_extra[e] = c.engine_extra.get(e, 0) + b * n
+        for e, b in _engine_bytes(conn, n).items():
+            c.engine_extra[e] = c.engine_extra.get(e, 0) + b
     for p in probes:
         c.probes += steps * agents * net.populations[p.pop].size * 4
     for p in conn_probes:
@@ -108,10 +100,36 @@ def estimate(net, agents: int, steps: int = 0, probes=(), conn_probes=()) -> Cos
     if c.probes:
         c.parts.append((c.probes, f"the probes of {steps:,} steps"))
     c.parts.sort(key=lambda x: -x[0])
+    listed = sum(len(inj.neurons or ()) for inj in net.injects)     # literals, ~4 bytes
     for e, (k0, kp, kw, kc, ks, ki) in CODE_MODEL.items():
         c.code[e] = int(k0 + kp * len(net.populations) + kw * words
-                        + kc * len(net.connections) + ks * small + ki * len(net.injects))
+                        + kc * len(net.connections) + ks * small + ki * len(net.injects)
+                        + 4 * listed)
     return c
+
+
+def _engine_bytes(conn, n: int) -> dict[str, int]:
+    """What each engine holds of a connection of ``n`` synapses beyond the State: the
+    batched engine a static one's float64 transpose (every slot of the matrix); the C
+    engines int32 synapse tables (ptr, post, flat; sj, si when plastic) unless they are
+    literals of the code; the lanes engine, for a plastic one, its weights and tags in
+    the 16 lanes of each worker's block."""
+    Q, P = conn.weights.shape
+    tables = 4 * (P + 1 + 2 * n + (2 * n if conn.plastic else 0)) \
+        if n > LITERAL_SYNAPSES else 0
+    lanes = tables + (2 * LANE_BYTES * n * worker_threads() if conn.plastic else 0)
+    return {"reference": 0, "batched": 0 if conn.plastic else 8 * Q * P,
+            "compiled": tables, "lanes": lanes}
+
+
+def worker_threads() -> int:
+    """The threads the C engines run agents on: ``$UCC_THREADS``, else this process's
+    cores."""
+    v = os.environ.get("UCC_THREADS")
+    if v and v.isdigit():
+        return max(1, int(v))
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+               else os.cpu_count() or 1)
 
 
 def machine_memory() -> tuple[int, str]:
@@ -123,20 +141,47 @@ def machine_memory() -> tuple[int, str]:
                       "physical memory"))
     except (ValueError, OSError, AttributeError):
         pass
-    for path in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
-        try:
-            with open(path) as f:
-                v = f.read().strip()
-            if v.isdigit() and int(v) < 1 << 60:
-                found.append((int(v), "the cgroup's memory limit"))
-            break
-        except OSError:
-            continue
+    limit = cgroup_limit()
+    if limit is not None:
+        found.append((limit, "the cgroup's memory limit"))
     for lim, what in ((resource.RLIMIT_AS, "ulimit -v"), (resource.RLIMIT_DATA, "ulimit -d")):
         soft = resource.getrlimit(lim)[0]
         if soft != resource.RLIM_INFINITY:
             found.append((soft, what))
     return min(found) if found else (1 << 62, "no limit found")
+
+
+def cgroup_limit(proc: str = "/proc/self/cgroup", sys_root: str = "/sys/fs/cgroup"
+                 ) -> int | None:
+    """The smallest memory limit of this process's cgroup and the cgroups above it
+    (cgroup v2 ``memory.max``, v1 ``memory.limit_in_bytes``), or None."""
+    from pathlib import Path
+    try:
+        lines = Path(proc).read_text().splitlines()
+    except OSError:
+        return None
+    limits = []
+    for line in lines:
+        hier, _, rest = line.partition(":")
+        controllers, _, path = rest.partition(":")
+        if hier == "0" and controllers == "":
+            root, name = Path(sys_root), "memory.max"
+        elif "memory" in controllers.split(","):
+            root, name = Path(sys_root) / "memory", "memory.limit_in_bytes"
+        else:
+            continue
+        here = root / path.lstrip("/")
+        while True:
+            try:
+                v = (here / name).read_text().strip()
+                if v.isdigit() and int(v) < 1 << 60:
+                    limits.append(int(v))
+            except OSError:
+                pass
+            if here == root or root not in here.parents:
+                break
+            here = here.parent
+    return min(limits) if limits else None
 
 
 def gib(n: int) -> str:

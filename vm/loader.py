@@ -23,7 +23,7 @@ from .probes import load_probe
 from .program import Program, load_program, resolve_register
 from .rule import MAX_EPOCH, MAX_TAU, ORDER, Rule, parse_rule
 from .semantics import decay_multiplier
-from .spec import (MAX_INJECTS, MAX_STEPS, Connection, Gating, Init, Inject, Learning, Network,
+from .spec import (MAX_AGENTS, MAX_INJECTS, MAX_STEPS, Connection, Gating, Init, Inject, Learning, Network,
                    Population, SpikeTrace)
 from .yamlnode import Y, compose
 
@@ -90,13 +90,13 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
     net = Network(file=file, profile=profile)
     cache: dict[str, Program] = {}
     pops = top["populations"].mapping("a mapping of population names")
-    _at_most(top["populations"], len(pops), MAX_POPULATIONS, "populations")
+    _check_count(top["populations"], len(pops), MAX_POPULATIONS, "populations")
     for name, y in pops.items():
         net.populations[name] = _population(name, y, net, base, cache, include_dirs)
     if not net.populations:
         raise top["populations"].err("E1106", "a network needs at least one population")
     if "connections" in top:
-        for y in _at_most(top["connections"], None, MAX_CONNECTIONS, "connections"):
+        for y in _items_at_most(top["connections"], MAX_CONNECTIONS, "connections"):
             net.add(_connection(y, net, base))
     if "gating" in top:
         g = top["gating"].fields(("population", "period"), ())
@@ -104,33 +104,34 @@ def loads_network(text: str, file: str = "<net>", profile: Profile | None = None
         _pop_or_err(net, pop, g["population"])
         net.gating = Gating(pop, g["period"].integer(1, MAX_STEPS))
     if "probes" in top:
-        for y in _at_most(top["probes"], None, MAX_PROBES, "probes"):
+        for y in _items_at_most(top["probes"], MAX_PROBES, "probes"):
             load_probe(y, net)
     if "inject" in top:
-        for y in _at_most(top["inject"], None, MAX_INJECTS, "injections"):
+        for y in _items_at_most(top["inject"], MAX_INJECTS, "injections"):
             net.injects.append(_inject(y, net))
     if "steps" in top:
         net.steps = top["steps"].integer(0, MAX_STEPS)
     if "seed" in top:
         net.seed = top["seed"].integer(0, (1 << 62))
     if "agents" in top:
-        net.agents = top["agents"].integer(1, 1 << 24)
+        net.agents = top["agents"].integer(1, MAX_AGENTS)
     if "policy" in top:
         net.policy = _policy(top["policy"], net)
     return net
 
 
-def _at_most(y: Y, count: int | None, limit: int, what: str) -> list:
-    """``y``'s items (``count``: the length of a mapping already read), or E1124 when
-    there are more than ``limit``: the VM's bound on the network's structure, which the
-    generated code and the per-step work grow with."""
-    items = None
-    if count is None:
-        items = y.items()
-        count = len(items)
+def _check_count(y: Y, count: int, limit: int, what: str) -> None:
+    """E1124 when ``y`` holds more than ``limit`` entries: the VM's bound on the
+    network's structure, which the generated code and the per-step work grow with."""
     if count > limit:
         raise y.err("E1124", f"{count:,} {what}: more than the {limit:,} a network may have",
                     "docs/network.md lists the limits")
+
+
+def _items_at_most(y: Y, limit: int, what: str) -> list[Y]:
+    """The items of the list ``y``, at most ``limit`` of them (else E1124)."""
+    items = y.items()
+    _check_count(y, len(items), limit, what)
     return items
 
 

@@ -18,6 +18,7 @@ from .rule import Rule
 MAX_STEPS = 1 << 48          # time steps of one run and the last step a network may name
                              # (about 9 years at a million steps a second; int64 in C)
 MAX_INJECTS = 100_000        # entries of a network file's 'inject' list
+MAX_AGENTS = 1 << 24         # agents of one run (the file's 'agents', --agents)
 
 
 @dataclass

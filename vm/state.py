@@ -18,6 +18,16 @@ from .spec import Network, Population
 I64 = np.int64
 
 
+def port_counts(prog) -> tuple[int, int]:
+    """The accumulators and output buffers a population of ``prog`` holds: only as many
+    as the program can touch."""
+    pin = max([len(prog.inputs)] + [op.port + 1 for op in prog.ops if op.klass == "read"]
+              + [1])
+    pout = max([len(prog.outputs)] + [op.port + 1 for op in prog.ops if op.klass == "send"]
+               + [1])
+    return pin, pout
+
+
 class PopState:
     def __init__(self, pop: Population, agents: int, net: Network, seeds: np.ndarray):
         p = net.profile
@@ -39,11 +49,7 @@ class PopState:
                 except initexpr.InitExprError as e:
                     from ucc.diag import error
                     raise error("E1116", f"{init.key or pop.name}: {e}", init.span) from None
-        # only as many accumulators / output buffers as the program can touch
-        pin = max([len(prog.inputs)] + [op.port + 1 for op in prog.ops if op.klass == "read"]
-                  + [1])
-        pout = max([len(prog.outputs)] + [op.port + 1 for op in prog.ops if op.klass == "send"]
-                   + [1])
+        pin, pout = port_counts(prog)
         self.acc = np.zeros((pin, A, N), dtype=I64)
         self.pending = np.zeros((pin, A, N), dtype=I64)      # injected for the next step
         self.has_pending = False

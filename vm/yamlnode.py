@@ -9,7 +9,7 @@ from __future__ import annotations
 import yaml
 
 from ucc import cache, status
-from ucc.diag import DiagnosticError, Span, did_you_mean, error
+from ucc.diag import DiagnosticError, Span, did_you_mean, error, python_error_text
 
 _MAP, _SEQ = yaml.MappingNode, yaml.SequenceNode
 
@@ -79,7 +79,7 @@ class Y:
         except yaml.YAMLError as e:
             raise self.err("E1102", f"bad value ({e})") from None
         except ValueError as e:     # an integer of over 4,300 digits, a date like 2024-13-01
-            raise self.err("E1102", f"bad value ({str(e).split('; use sys.')[0]})") from None
+            raise self.err("E1102", f"bad value ({python_error_text(e)})") from None
 
     # ------------------------------------------------------------ mappings
     def mapping(self, what: str = "a mapping") -> dict[str, "Y"]:
@@ -195,19 +195,20 @@ class _Loader(yaml.SafeLoader):
 def _check_depth(text: str) -> None:
     """MAX_DEPTH for libyaml's composer, which the Python hook of _Loader does not reach:
     one pass over its event stream (about a tenth of composing)."""
-    depth = 0
+    depth = 0                      # a node at depth d has d collections around it
     for ev in yaml.parse(text, Loader=yaml.CSafeLoader):
+        if isinstance(ev, _NODE) and depth >= MAX_DEPTH:       # as _Loader counts nodes
+            raise yaml.composer.ComposerError(
+                None, None, f"lists and mappings nested more than {MAX_DEPTH} deep",
+                ev.start_mark)
         if isinstance(ev, _OPEN):
             depth += 1
-            if depth > MAX_DEPTH:
-                raise yaml.composer.ComposerError(
-                    None, None, f"lists and mappings nested more than {MAX_DEPTH} deep",
-                    ev.start_mark)
         elif isinstance(ev, _CLOSE):
             depth -= 1
 
 
 _OPEN = (yaml.SequenceStartEvent, yaml.MappingStartEvent)
+_NODE = _OPEN + (yaml.ScalarEvent, yaml.AliasEvent)
 _CLOSE = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
 
 

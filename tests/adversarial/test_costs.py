@@ -183,3 +183,23 @@ def test_memory_that_runs_out_anyway_is_a_diagnostic(tmp_path, monkeypatch):
     assert r.exit_code == 1
     assert "error[E0919]: out of memory (Unable to allocate 247. MiB" in r.output
     assert "E0999" not in r.output
+
+
+@pytest.mark.parametrize("version", [1, 2])
+def test_the_cgroup_limit_is_the_smallest_on_the_way_up(tmp_path, version):
+    proc = tmp_path / "cgroup"
+    if version == 2:
+        proc.write_text("0::/user/job\n")
+        base, name = tmp_path / "sys", "memory.max"
+    else:
+        proc.write_text("4:memory:/user/job\n3:cpu:/\n")
+        base, name = tmp_path / "sys" / "memory", "memory.limit_in_bytes"
+    (base / "user" / "job").mkdir(parents=True)
+    (base / name).write_text("max\n" if version == 2 else "9223372036854771712\n")
+    (base / "user" / name).write_text("3000000000\n")
+    (base / "user" / "job" / name).write_text("max\n" if version == 2 else "5000000000\n")
+    assert vm_cost.cgroup_limit(str(proc), str(tmp_path / "sys")) == 3_000_000_000
+    (base / "user" / name).unlink()
+    want = None if version == 2 else 5_000_000_000
+    assert vm_cost.cgroup_limit(str(proc), str(tmp_path / "sys")) == want
+    assert vm_cost.cgroup_limit(str(tmp_path / "none"), str(tmp_path / "sys")) is None

@@ -157,3 +157,17 @@ def test_a_changed_npy_table_is_a_changed_network(tmp_path):
     assert runner.fingerprint_change(before, after) == "connection layer's synapses have changed"
     old = {k: v for k, v in before.items() if k != "connections"}   # an older record
     assert runner.fingerprint_change(old, before) is None
+
+
+@pytest.mark.parametrize("damaged", [{"connections": 5}, [1, 2], {"programs": {"A": 3}}, 7])
+def test_a_hand_edited_network_hash_is_unreadable_not_an_internal_error(tmp_path, damaged):
+    net = _copy_circuit(tmp_path)
+    out = tmp_path / "exp"
+    args = ["experiment", "--out", str(out), *TINY, "--platform", "vm", "--network", str(net)]
+    assert invoke(*args).exit_code == 0
+    meta = json.loads((out / "experiment.json").read_text())
+    meta["network_hash"] = damaged
+    (out / "experiment.json").write_text(json.dumps(meta))
+    r = CliRunner().invoke(main, args)
+    assert r.exit_code == 1 and "network_hash is unreadable" in r.output, r.output
+    assert "E0999" not in r.output

@@ -138,6 +138,8 @@ def problems(r) -> list[str]:
         found.append(f"exit status {r.exit_code}")
     if "E0999" in out or "Traceback" in out:
         found.append("an internal error")
+    if "E0919" in out:               # ran out of memory: the input was not refused early
+        found.append("out of memory (E0919) instead of a refusal")
     if r.exit_code == 1 and not re.search(r"error\[E\d{4}\]", out):
         found.append("exit status 1 without a coded error")
     found += [f"a list repeats a name: {line.strip()}" for line, _ in repeated_names(out)]
@@ -258,6 +260,7 @@ def test_bombs_are_refused_in_a_capped_process(workspace, name):
     out = r.stdout + r.stderr
     assert r.returncode == 1, out[-2000:]
     assert re.search(r"error\[E\d{4}\]", out) and "E0999" not in out, out[-2000:]
+    assert "E0919" not in out, out[-2000:]      # refused before allocating, not out of memory
     assert "Traceback" not in out and not repeated_names(out), out[-2000:]
 
 
@@ -274,7 +277,8 @@ def test_the_first_network_mutants_that_load_run_on_the_default_engine(workspace
             continue
         r = capped_ucc(["run", str(workspace / name), "--steps", "3"], workspace)
         out = r.stdout + r.stderr
-        assert r.returncode in (0, 1) and "E0999" not in out and "Traceback" not in out, (
+        assert r.returncode in (0, 1) and "E0999" not in out and "Traceback" not in out \
+            and "E0919" not in out, (
             f"default-engine mutant {i} ({what}): {out[-2000:]}\n--- mutant\n"
             f"{data[:300].decode('utf-8', 'replace')}")
         if r.returncode == 1:

@@ -6,7 +6,8 @@ Expired is a BaseException, not an OSError like TimeoutError: ucc's handlers (wh
 OSError into E0910 and any Exception into E0999) cannot swallow it, and it ends the test
 as a failure wherever the code was waiting.  ``memory_cap(extra)`` lets this process
 map at most ``extra`` more bytes (RLIMIT_AS) until it ends: an allocation beyond them
-fails with MemoryError, which ucc reports as E0999."""
+fails with MemoryError, which ucc reports as E0919 (out of memory): a test that caps
+memory checks that the input was refused before that (E1134 and the like)."""
 from __future__ import annotations
 
 import contextlib

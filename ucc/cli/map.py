@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from vm.mapping import cores_packed, cores_per_population, instructions_per_turn, usage
+from vm.spec import MAX_AGENTS, MAX_STEPS
 from . import (CONTEXT, check_stdin_filename, chip_option, complete_network, diag_format_option,
                guarded, load_chip, stdin_filename_option)
 from .network import load_net
@@ -16,9 +17,9 @@ from .network import load_net
 @click.option("--turns", type=click.IntRange(1), default=None,
               help="Also count instructions executed per turn of the gating ring "
                    "(reference interpreter, one agent).")
-@click.option("--agents", type=click.IntRange(1), default=None,
+@click.option("--agents", type=click.IntRange(1, MAX_AGENTS), default=None,
               help="Agents of the run the cost is given for (default: 'agents' in the file).")
-@click.option("--steps", type=click.IntRange(0), default=None,
+@click.option("--steps", type=click.IntRange(0, MAX_STEPS), default=None,
               help="Steps of that run, for the probes' records (default: 'steps' in the file).")
 @chip_option
 @stdin_filename_option

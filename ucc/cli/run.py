@@ -17,6 +17,7 @@ import click
 import numpy as np
 
 from vm.faults import VMFault
+from vm.spec import MAX_AGENTS
 
 from ..diag import Diagnostic, Span
 from . import (CONTEXT, check_stdin_filename, chip_option_with, complete_network,
@@ -56,7 +57,7 @@ def _fault_diag(f: VMFault, sim) -> Diagnostic:
               help="Turns of the gating ring to run (steps = updates x gating.period).")
 @click.option("--seed", type=click.IntRange(0), default=None,
               help="Seed S; agent k gets S+k (default: 'seed' in the file, else 0).")
-@click.option("--agents", type=click.IntRange(1), default=None,
+@click.option("--agents", type=click.IntRange(1, MAX_AGENTS), default=None,
               help="Independent agents run side by side (default: 'agents' in the file).")
 @click.option("--engine", type=click.Choice(["auto", "reference", "batched", "compiled",
                                             "lanes"]),

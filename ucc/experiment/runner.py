@@ -360,6 +360,7 @@ def _program_digest(obj) -> str:
 def network_fingerprint(network: str) -> dict:
     """The network file's sha256 and each population's program digest; loading the
     network also checks it (its diagnostics are raised before any folder is made)."""
+    from ucc.cache import array_digest
     from vm.loader import load_network
     path = resolve_network(network)
     net = load_network(path)
@@ -368,15 +369,22 @@ def network_fingerprint(network: str) -> dict:
                                 "sha256": _program_digest(pop.program.obj)}
                          for name, pop in net.populations.items()},
             # the synapses themselves: .npy tables beside the file change them too
-            "connections": {c.name: _synapse_digest(c) for c in net.connections}}
+            "connections": {c.name: array_digest(c.mask, c.weights).hex()
+                            for c in net.connections}}
 
 
-def _synapse_digest(conn) -> str:
-    import numpy as np
-    h = hashlib.sha256()
-    for a in (conn.mask, conn.weights):
-        h.update(memoryview(np.ascontiguousarray(a)).cast("B"))
-    return h.hexdigest()
+def _fingerprint_shape(f) -> bool:
+    """Whether ``f`` has the shape network_fingerprint gives (a hand-edited record may
+    not)."""
+    if not isinstance(f, dict) or not isinstance(f.get("file", ""), str):
+        return False
+    for key in ("programs", "connections"):
+        part = f.get(key, {})
+        if not isinstance(part, dict):
+            return False
+        if key == "programs" and not all(isinstance(v, dict) for v in part.values()):
+            return False
+    return True
 
 
 def fingerprint_change(have: dict, want: dict) -> str | None:
@@ -469,8 +477,9 @@ def _check_record(out: Path, params: Params, fingerprint: dict | None) -> list[d
             have = json.loads(read_input(meta_path, "experiment record", 1 << 20)
                               .decode("utf-8"))
         except (OSError, ValueError, RecursionError) as e:   # ValueError: not UTF-8, not
+            from ucc.diag import python_error_text
             raise ExperimentError(f"{meta_path}: unreadable "  # JSON, 4,300+ digits
-                                  f"({str(e).split('; use sys.')[0]})") from None
+                                  f"({python_error_text(e)})") from None
         if not isinstance(have, dict):
             raise ExperimentError(f"{meta_path}: not an experiment record (a JSON object "
                                   f"with format {FORMAT!r})")
@@ -486,6 +495,10 @@ def _check_record(out: Path, params: Params, fingerprint: dict | None) -> list[d
                 f"run's is {want[k]!r} (experiment.json); resume it with the same "
                 f"parameters or choose another --out")
         recorded = have.get("network_hash")
+        if recorded is not None and not _fingerprint_shape(recorded):
+            raise ExperimentError(f"--out {out}: experiment.json's network_hash is "
+                                  f"unreadable (expected the mapping ucc experiment "
+                                  f"writes); choose another --out")
         if recorded and fingerprint:
             change = fingerprint_change(recorded, fingerprint)
             if change:

@@ -388,7 +388,7 @@ def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
     its ends, mask, current and initial weights and learning.  A test perturbs each of
     them and checks that the key changes (tests/engines/test_lanes_cache.py)."""
     import pickle
-    from ucc.cache import profile_fingerprint
+    from ucc.cache import array_digest, profile_fingerprint
 
     parts = [b"bits %d stages %d" % (bits, profile_stages()),
              profile_fingerprint(net.profile).encode(),
@@ -408,18 +408,10 @@ def codegen_inputs(net, pops: list, conns: list, bits: int) -> bytes:
         W = None if cn.plastic else cs.W
         parts += [repr((cn.name, cn.pre, cn.pre_port, cn.post, cn.post_port, cn.index,
                         cn.mask.shape, cn.weights.shape, W is None or W.shape)).encode(),
-                  _digest(cn.mask), _digest(cn.weights), b"" if W is None else _digest(W),
+                  array_digest(cn.mask), array_digest(cn.weights),
+                  b"" if W is None else array_digest(W),
                   pickle.dumps(cn.learning, protocol=pickle.HIGHEST_PROTOCOL)]
     return b"\0".join(b"%d:" % len(x) + x for x in parts)
-
-
-def _digest(a) -> bytes:
-    """The sha256 of an array's bytes, read in place (a copy of a 16.7M-synapse weight
-    matrix would be 134 MB)."""
-    import hashlib
-
-    import numpy as np
-    return hashlib.sha256(memoryview(np.ascontiguousarray(a)).cast("B")).digest()
 
 
 def generate_cached(net, pops: list, conns: list, bits: int = 32) -> tuple[str, Layout]:

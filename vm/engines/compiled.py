@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..codegen import cgen
-from ..cost import COMPILE_SECONDS_PER_BYTE
+from ..cost import COMPILE_SECONDS_PER_BYTE, worker_threads
 from ucc import status
 from ucc.paths import cache_root
 
@@ -178,12 +178,6 @@ def build(source: str, flags: list[str] | None = None, cc: list[str] | None = No
     return lib, time.perf_counter() - t0
 
 
-def _threads() -> int:
-    v = os.environ.get("UCC_THREADS")
-    if v and v.isdigit():
-        return max(1, int(v))
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
-               else os.cpu_count() or 1)
 
 
 class CompiledEngine:
@@ -225,7 +219,7 @@ class CompiledEngine:
         # Python's ps.out is buffer 0 at start; parity 1 means ps.out is buffer 1
         self.buf = [(ps.out, ps.dout, ps.sent, ps.dsent) for ps in self.pops]
         self.parity = 0
-        self.threads = _threads()
+        self.threads = worker_threads()
         keep = []
         ptrs = (ctypes.c_void_p * max(len(layout.slots), 1))()
         for s, key in enumerate(layout.slots):

@@ -67,7 +67,7 @@ class LanesEngine(CompiledEngine):
         """The int64 library and its layout (same pointer table), built on first need."""
         if 64 not in self.libs:
             src, layout = cgen_lanes.generate_cached(self.st.net, self.pops, self.conns, 64)
-            lib, _ = build(src, self.flags, self.compiler())
+            lib, _ = build(src, self.flags, self.compiler(), self.name)
             self._declare(lib)
             self.libs[64] = (lib, layout)
         return self.libs[64]
