@@ -147,7 +147,7 @@ def test_cycle_budget_fault(tmp_path, engine):
     assert "cycle budget of 256 exceeded" in r.output and "at step 0" in r.output
 
 
-def test_ucx_programs_and_huge_runs(tmp_path):
+def test_ucx_programs_and_huge_runs(tmp_path, monkeypatch):
     from ucc.backend import objfile
     from ucc.frontend import compile_file
     from ucc.profile import default_profile
@@ -161,8 +161,13 @@ def test_ucx_programs_and_huge_runs(tmp_path):
     assert CliRunner().invoke(run, [str(RING), "--out", str(d2)]).exit_code == 0
     a, b = np.load(d1 / "probes.npz"), np.load(d2 / "probes.npz")
     np.testing.assert_array_equal(a["R.held"], b["R.held"])
-    r = CliRunner().invoke(run, [str(f), "--agents", "100000000"])
+    import vm.sim
+    monkeypatch.setattr(vm.sim, "machine_memory", lambda: (8 << 30, "a test's 8 GiB"))
+    r = CliRunner().invoke(run, [str(f), "--agents", "16777216"])       # 2^24: the most
     assert r.exit_code == 1 and "GiB" in r.output and "Traceback" not in r.output
+    assert "error[E1134]" in r.output                  # more than this machine allows
+    r = CliRunner().invoke(run, [str(f), "--agents", "100000000"])
+    assert r.exit_code == 2 and "1<=x<=16777216" in r.output
 
 
 def test_init_expression_runtime_error_is_a_diagnostic(tmp_path):
