@@ -16,12 +16,19 @@ from ucc import atomic
 ROOT = Path(__file__).resolve().parents[2]
 
 
+def _default_sigint() -> None:
+    # a suite started as a background job (`cmd &` without job control) inherits SIGINT
+    # ignored, and Python keeps an ignored SIGINT ignored: give the child the default
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_to_a_run_exits_130_and_leaves_no_partial_output(tmp_path):
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "ucc", "run", "programs/qlearn.yaml",
                           "--engine", "reference", "--updates", "1000000",
                           "--probe", "G.fire", "--out", str(out)],
-                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_default_sigint)
     time.sleep(3)                                      # start-up done, simulating
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=30)
