@@ -151,9 +151,10 @@ class InjectionTable:
                 carray("int32_t", f"inj{g}_lo", self.lo), carray("int32_t", f"inj{g}_hi", self.hi),
                 carray("int32_t", f"inj{g}_nid", self.nid)]
 
-    def c_entries(self, indent: str, add_all: str, add_one: str) -> list[str]:
+    def c_entries(self, indent: str, add_all: str, add_one: str, touched: str) -> list[str]:
         """C that runs this step's entries: ``add_all`` adds ``v`` to every neuron,
-        ``add_one`` to neuron ``n``; both may use ``v`` and ``n``."""
+        ``add_one`` to neuron ``n`` (both may use ``v`` and ``n``); ``touched`` marks the
+        port as fed when the step has entries."""
         g, E = self.g, len(self.steps)
         return [f"{indent}{{ i64 lo = 0, hi = {E};",
                 f"{indent}  while (lo < hi) {{ i64 m = (lo + hi) >> 1; "
@@ -165,7 +166,7 @@ class InjectionTable:
                 f"const i64 n = inj{g}_nid[j]; {add_one} }}",
                 f"{indent}    (void)v;",
                 f"{indent}  }}",
-                f"{indent}  if (lo < {E} && inj{g}_step[lo] == step) {{ TOUCHED }}",
+                f"{indent}  if (lo < {E} && inj{g}_step[lo] == step) {{ {touched} }}",
                 f"{indent}}}"]
 
 
@@ -546,9 +547,8 @@ def _agent_function(net, pops, conns, pindex, prof, S) -> str:
         N = int(pops[t.k].pop.size)
         o.append(f"    {{ /* injections into pop {t.k}, port {t.port} */ i64 *acc = "
                  f"(i64 *)P[{S[('pop', t.k)]['acc']}] + {t.port} * A * {N} + a * {N};")
-        o += [line.replace("TOUCHED", f"tch[{t.k}] = 1; tq[{base[t.k] + t.port}] = 1;")
-              for line in t.c_entries("      ", f"for (i64 n = 0; n < {N}; n++) acc[n] += v;",
-                                      "acc[n] += v;")]
+        o += t.c_entries("      ", f"for (i64 n = 0; n < {N}; n++) acc[n] += v;",
+                         "acc[n] += v;", f"tch[{t.k}] = 1; tq[{base[t.k] + t.port}] = 1;")
         o.append("    }")
     # deliver
     for c, cs in enumerate(conns):

@@ -388,8 +388,7 @@ def _stages(net, pplans, cplans, pindex, prof, S, buf: Buf) -> list[str]:
         # a uniform port holds one sum for all neurons; its entries are all-neuron ones
         every = (f"{{ const i64 n = 0; {one} }}" if pp.accu[t.port] else
                  f"for (i64 n = 0; n < {pp.N}; n++) {{ {one} }}")
-        o += [line.replace("TOUCHED", f"tch[{pp.k}] = 1;")
-              for line in t.c_entries("  ", every, one)]
+        o += t.c_entries("  ", every, one, f"tch[{pp.k}] = 1;")
     o.append("}")
     for cp in cplans:
         o.append(f"SMALL_STAGE deliver{cp.c}(blk_t *b) {{ BLK")
