@@ -13,6 +13,7 @@ time per byte on this kind of machine.
 """
 from __future__ import annotations
 
+import functools
 import os
 import resource
 from dataclasses import dataclass, field
@@ -134,7 +135,20 @@ def worker_threads() -> int:
 
 def machine_memory() -> tuple[int, str]:
     """The memory a process may use here and where the figure comes from: the smallest
-    of physical memory, the cgroup's limit and the address-space and data limits."""
+    of physical memory, the cgroup's limit and the address-space and data limits (the
+    last two read at each call: a process may lower them)."""
+    found = list(_fixed_limits())
+    for lim, what in ((resource.RLIMIT_AS, "ulimit -v"), (resource.RLIMIT_DATA, "ulimit -d")):
+        soft = resource.getrlimit(lim)[0]
+        if soft != resource.RLIM_INFINITY:
+            found.append((soft, what))
+    return min(found) if found else (1 << 62, "no limit found")
+
+
+@functools.lru_cache(maxsize=None)
+def _fixed_limits() -> tuple[tuple[int, str], ...]:
+    """Physical memory and the cgroup's limit, read once per process (Simulation.run
+    checks its probes against the machine on every call)."""
     found = []
     try:
         found.append((os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"),
@@ -144,11 +158,7 @@ def machine_memory() -> tuple[int, str]:
     limit = cgroup_limit()
     if limit is not None:
         found.append((limit, "the cgroup's memory limit"))
-    for lim, what in ((resource.RLIMIT_AS, "ulimit -v"), (resource.RLIMIT_DATA, "ulimit -d")):
-        soft = resource.getrlimit(lim)[0]
-        if soft != resource.RLIM_INFINITY:
-            found.append((soft, what))
-    return min(found) if found else (1 << 62, "no limit found")
+    return tuple(found)
 
 
 def cgroup_limit(proc: str = "/proc/self/cgroup", sys_root: str = "/sys/fs/cgroup"
