@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -69,18 +68,6 @@ def plain_learner(updates: int = 20000, seed: int = 0) -> float:
             s2 = state(obs)
         s = s2
     return updates / (time.perf_counter() - t)
-
-
-def timed(cmd: list[str]) -> tuple[float, int]:
-    """Wall seconds and peak resident KiB of a whole command."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    t = time.perf_counter()
-    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    dt = time.perf_counter() - t
-    if r.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed:\n{r.stdout}{r.stderr}")
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return dt, max(peak, before)
 
 
 def row(name: str, figure: str, ratio: float, need: float, unit: str = "x",
@@ -170,8 +157,8 @@ def main() -> None:
 
     net = str(ROOT / "programs" / "qlearn.yaml")
     print(f"machine: {os.cpu_count()} cores; load {os.getloadavg()[0]:.2f}")
-    timed(UCC + ["run", net, "--updates", "10"])       # warm the caches: one agent,
-    timed(UCC + ["run", net, "--updates", "1", "--agents", "16"])   # many agents
+    run_ucc(["run", net, "--updates", "10"])           # warm the caches: one agent,
+    run_ucc(["run", net, "--updates", "1", "--agents", "16"])       # many agents
     # The learners' speed drifts with the machine's (a shared VM), so each round measures
     # both learners, the ucc runs back to back and both learners again; a ratio is the
     # median of its rounds' ratios, each against the mean of the round's two samples
@@ -240,7 +227,7 @@ def main() -> None:
         0.5 / sec, 1)
     if args.full:
         with tempfile.TemporaryDirectory() as d:
-            dt, _ = timed(UCC + ["experiment", "--out", d])
+            dt, _ = run_ucc(["experiment", "--out", d])
         row("the paper grid, both platforms, judging included (under 4 min)",
             f"{dt / 60:.1f} min", 240 / dt, 1)
     else:
