@@ -34,28 +34,27 @@ class Cause:
     what: str
 
 
+# what a switch that both platforms have changes, in the table's words
+TIES_LEFT = "greedy evaluation breaks ties to the left (numpy.argmax)"
+EPS_LAST = "epsilon = alpha from the last episode's score"
+INDEPENDENT = "independent seeds per budget"
+NO_STOP = "no early stop at 500"
+
 CAUSES = [
     Cause("vm-exact", "vm", ("--network", "programs/qlearn-exact.yaml"),
           "the stale read repaired: the exact Q write"),
     Cause("vm-fresh", "vm", ("--network", "programs/qlearn-fresh.yaml"),
           "the stale read repaired: Q(s_t, .) read afresh"),
-    Cause("vm-ties-left", "vm", ("--ties", "left"),
-          "greedy evaluation breaks ties to the left (numpy.argmax)"),
-    Cause("vm-eps-last", "vm", ("--network", "programs/qlearn-eps-last.yaml"),
-          "epsilon = alpha from the last episode's score"),
-    Cause("vm-independent", "vm", ("--seeding", "independent"),
-          "independent seeds per budget"),
-    Cause("vm-no-stop", "vm", ("--network", "programs/qlearn-no-stop.yaml"),
-          "no early stop at 500"),
+    Cause("vm-ties-left", "vm", ("--ties", "left"), TIES_LEFT),
+    Cause("vm-eps-last", "vm", ("--network", "programs/qlearn-eps-last.yaml"), EPS_LAST),
+    Cause("vm-independent", "vm", ("--seeding", "independent"), INDEPENDENT),
+    Cause("vm-no-stop", "vm", ("--network", "programs/qlearn-no-stop.yaml"), NO_STOP),
     Cause("vm-xorshift", "vm", ("--network", "programs/qlearn-xorshift.yaml"),
           "exploration and ties on xorshift instead of the LCG"),
-    Cause("cpu-ties-left", "cpu", ("--ties", "left"),
-          "greedy evaluation breaks ties to the left (numpy.argmax)"),
-    Cause("cpu-eps-last", "cpu", ("--cpu", "epsilon_score=last"),
-          "epsilon = alpha from the last episode's score"),
-    Cause("cpu-independent", "cpu", ("--seeding", "independent"),
-          "independent seeds per budget"),
-    Cause("cpu-no-stop", "cpu", ("--cpu", "early_stop=off"), "no early stop at 500"),
+    Cause("cpu-ties-left", "cpu", ("--ties", "left"), TIES_LEFT),
+    Cause("cpu-eps-last", "cpu", ("--cpu", "epsilon_score=last"), EPS_LAST),
+    Cause("cpu-independent", "cpu", ("--seeding", "independent"), INDEPENDENT),
+    Cause("cpu-no-stop", "cpu", ("--cpu", "early_stop=off"), NO_STOP),
     Cause("cpu-resets-chip", "cpu", ("--cpu", "resets=chip"),
           "resets: the chip's Q12 LCG draws on +-0.0498"),
     Cause("cpu-lcg", "cpu", ("--cpu", "lcg=on"),
