@@ -94,10 +94,7 @@ def estimate(net, agents: int, steps: int = 0, probes=(), conn_probes=()) -> Cos
         c.parts.append((shared, what))
         for e, b in _engine_bytes(conn, n).items():
             c.engine_extra[e] = c.engine_extra.get(e, 0) + b
-    for p in probes:
-        c.probes += steps * agents * net.populations[p.pop].size * 4
-    for p in conn_probes:
-        c.probes += (steps // p.every + 1) * (p.sample_bytes(net, agents) + 8)
+    c.probes = probe_bytes(net, agents, steps, probes, conn_probes)
     if c.probes:
         c.parts.append((c.probes, f"the probes of {steps:,} steps"))
     c.parts.sort(key=lambda x: -x[0])
@@ -107,6 +104,20 @@ def estimate(net, agents: int, steps: int = 0, probes=(), conn_probes=()) -> Cos
                         + kc * len(net.connections) + ks * small + ki * len(net.injects)
                         + 4 * listed)
     return c
+
+
+def probe_bytes(net, agents: int, steps: int, probes=(), conn_probes=(), start: int = 0
+                ) -> int:
+    """The memory the probes' records of ``steps`` steps from step ``start`` take: neuron
+    probes (int32 per step, agent and neuron) and connection probes (each sample in the
+    narrowest integer type of its variable, and its step number)."""
+    total = 0
+    for p in probes:
+        total += steps * agents * net.populations[p.pop].size * 4
+    for p in conn_probes:
+        n = (start + steps) // p.every - start // p.every
+        total += n * (p.sample_bytes(net, agents) + 8)
+    return total
 
 
 def _engine_bytes(conn, n: int) -> dict[str, int]:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cost import MACHINE_SHARE, estimate, gib, machine_memory
+from .cost import MACHINE_SHARE, estimate, gib, machine_memory, probe_bytes
 from .engines import ENGINES, NEEDS_COMPILER
 from .engines.compiled import CompilerUnavailable, SlowBuild
 from .probes import VARS, ConnProbe, connection_probe, resolve
@@ -191,17 +191,10 @@ class Simulation:
                     self._samples[p.key].append((at[:n], values[:n]))
 
     def probe_bytes(self, steps: int) -> int:
-        """The memory the probes' records of a run of ``steps`` more steps take: neuron
-        probes (int32 per step, agent and neuron) and connection probes (each sample in
-        the narrowest integer type of its variable, and its step number)."""
-        start = self.state.step
-        total = 0
-        for p in self.probes:
-            total += steps * self.agents * self.net.populations[p.pop].size * 4
-        for p in self.conn_probes:
-            n = (start + steps) // p.every - start // p.every
-            total += n * (p.sample_bytes(self.net, self.agents) + 8)
-        return total
+        """The memory the probes' records of a run of ``steps`` more steps take
+        (vm.cost.probe_bytes)."""
+        return probe_bytes(self.net, self.agents, steps, self.probes, self.conn_probes,
+                           self.state.step)
 
     def check_steps(self, steps: int) -> None:
         """E1130 unless ``steps`` more steps keep the step counter within MAX_STEPS."""
